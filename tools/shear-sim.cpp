@@ -16,6 +16,7 @@
 
 #include "polyshear/io/atomic_file.h"
 #include "polyshear/io/tsv.h"
+#include "polyshear/scene/le_box.h"
 #include "polyshear/scene/shear_cell.h"
 #include "tool_main.h"
 
@@ -34,11 +35,146 @@ double contacts_per_particle(const dem::System& sys) {
   return n / std::max<double>(1, double(sys.p.size()));
 }
 
-void write_checkpoint(const scene::ShearCell& cell, const std::string& path) {
+template <class Scene>
+void write_checkpoint(const Scene& cell, const std::string& path) {
   io::AtomicFile f(path);
   cell.save(f.stream());
   if (!f.stream()) throw RuntimeFailure("cannot write checkpoint " + path);
   f.commit();
+}
+
+/// What the run loop needs from the command line (both scenes).
+struct DriveOptions {
+  int threads = 1;
+  bool tsv = false, quiet = false;
+  double checkpoint_every = 600;
+  long long stop_after = 0;
+  std::string output, checkpoint, save_compacted;
+};
+
+/// Runs a scene (scene::ShearCell or scene::LeBox) with progress, checkpoints, signals and the
+/// final output; returns the exit status.
+template <class Scene>
+int drive(Scene& cell, const DriveOptions& opt) {
+  const int threads = opt.threads;
+  const bool tsv = opt.tsv, quiet = opt.quiet;
+  const double checkpoint_every = opt.checkpoint_every;
+  const long long stop_after = opt.stop_after;
+  const std::string &output = opt.output, &checkpoint = opt.checkpoint, &save_compacted = opt.save_compacted;
+  cell.set_threads(threads);
+  scene::rw::SeriesTsvWriter tsv_out(std::cout);
+  if (tsv) tsv_out.write_all(cell.writer().state());
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  auto last_ckpt = t0, last_progress = t0;
+  const std::int64_t steps0 = cell.steps_total();
+  const std::int64_t rebuilds0 = cell.system().rebuilds;
+
+  scene::RunHooks hooks;
+  if (tsv) hooks.on_row = [&](const scene::rw::SeriesRow& r) { tsv_out.write_row(r); };
+  // Shear-phase bookkeeping for the summary (benchmarks time the shear phase only).
+  bool shear_seen = false;
+  clock::time_point t_shear;
+  std::int64_t steps_shear0 = 0, rebuilds_shear0 = 0;
+  dem::StepTimes times_shear0;
+  double measure_shear0 = 0;
+  hooks.stop_requested = [&] {
+    if (!shear_seen && cell.phase() != Scene::Phase::kCompaction) {
+      shear_seen = true;
+      steps_shear0 = cell.steps_total(), rebuilds_shear0 = cell.system().rebuilds;
+      if (!save_compacted.empty()) write_checkpoint(cell, save_compacted);
+      t_shear = clock::now();
+      times_shear0 = cell.system().timing, measure_shear0 = cell.measure_seconds();
+    }
+    if (stop_after > 0 && cell.steps_total() >= stop_after && g_signal == 0) g_signal = SIGTERM;
+    return g_signal != 0;
+  };
+  if (!checkpoint.empty()) {
+    hooks.checkpoint_due = [&] {
+      if (cell.steps_total() % 256 != 0) return false;
+      return std::chrono::duration<double>(clock::now() - last_ckpt).count() >= checkpoint_every;
+    };
+    hooks.write_checkpoint = [&] {
+      write_checkpoint(cell, checkpoint);
+      last_ckpt = clock::now();
+    };
+  }
+  double f0 = -1, tf0 = 0;  // shear fraction and time at the first shear progress line (ETA)
+  if (!quiet)
+    hooks.progress = [&](const std::string& msg) {
+      const auto now = clock::now();
+      if (msg.rfind("compaction done", 0) != 0 && std::chrono::duration<double>(now - last_progress).count() < 5)
+        return;
+      last_progress = now;
+      const double el = std::chrono::duration<double>(now - t0).count();
+      const double ps = double(cell.steps_total() - steps0) * double(cell.system().p.size()) / std::max(el, 1e-9);
+      std::string eta;
+      const double f = cell.shear_fraction();
+      if (f > 0) {
+        if (f0 < 0) f0 = f, tf0 = el;
+        if (f > f0 && el > tf0) {
+          char b[64];
+          std::snprintf(b, sizeof b, ", ETA %.0f s", (1 - f) * (el - tf0) / (f - f0));
+          eta = b;
+        }
+      }
+      std::cerr << "shear-sim: " << msg << "  [" << io::format_number(ps) << " particle-steps/s" << eta << "]\n";
+    };
+
+  auto summary = [&](const char* how) {
+    const double el = std::chrono::duration<double>(clock::now() - t0).count();
+    const std::int64_t ns = cell.steps_total() - steps0;
+    const double ps = double(ns) * double(cell.system().p.size()) / std::max(el, 1e-9);
+    std::cerr << "shear-sim: " << how << ": " << cell.steps_total() << " steps (" << ns
+              << " in this process), " << io::format_number(ps) << " particle-steps/s, "
+              << (cell.system().rebuilds - rebuilds0) << " neighbour rebuilds, "
+              << cell.system().p.size() << " particles, " << io::format_number(el) << " s";
+    if (shear_seen) {
+      // Shear phase only: throughput, pair-list and contact counts per particle, time split (%).
+      const auto& sys = cell.system();
+      const double ts = std::chrono::duration<double>(clock::now() - t_shear).count();
+      const std::int64_t nss = cell.steps_total() - steps_shear0;
+      const double np = double(sys.p.size());
+      const dem::StepTimes& a = sys.timing;
+      const double tn = a.neighbor - times_shear0.neighbor, tp = a.pairs - times_shear0.pairs;
+      const double tw = a.walls - times_shear0.walls, ti = a.integrate - times_shear0.integrate;
+      const double tm = cell.measure_seconds() - measure_shear0;
+      const double pct = 100 / std::max(ts, 1e-12);
+      char b[512];
+      std::snprintf(b, sizeof b,
+                    "; shear: %lld steps, %.4g particle-steps/s, %.4g ns/particle-step, %lld rebuilds, "
+                    "%.4g neighbours/particle, %.4g contacts/particle; split %%: neighbour %.1f "
+                    "pairs %.1f walls %.1f integrate %.1f measure %.1f other %.1f",
+                    static_cast<long long>(nss), double(nss) * np / std::max(ts, 1e-12),
+                    1e9 * ts / std::max(double(nss) * np, 1.0),
+                    static_cast<long long>(sys.rebuilds - rebuilds_shear0), 2.0 * double(sys.n_pairs()) / np,
+                    contacts_per_particle(sys), tn * pct, tp * pct, tw * pct, ti * pct,
+                    tm * pct, (ts - tn - tp - tw - ti - tm) * pct);
+      std::cerr << b;
+    }
+    std::cerr << "\n";
+  };
+  bool done = false;
+  try {
+    done = cell.run(hooks);
+  } catch (const RuntimeFailure&) {
+    summary("failed");  // the error itself follows (the last checkpoint, if any, is kept)
+    throw;
+  }
+  if (!done) {
+    const int sig = g_signal;
+    if (!checkpoint.empty()) {
+      write_checkpoint(cell, checkpoint);
+      std::cerr << "shear-sim: signal " << sig << ": checkpoint written to " << checkpoint << "\n";
+    } else {
+      std::cerr << "shear-sim: signal " << sig << ": no --checkpoint or -o given, state not saved\n";
+    }
+    summary("interrupted");
+    return 128 + sig;
+  }
+  if (!output.empty()) cell.writer().finish(output, io::particle_state_of(cell.system().p));
+  summary("done");
+  return 0;
 }
 
 }  // namespace
@@ -51,7 +187,9 @@ int main(int argc, char** argv) {
       "The grains are compacted under --pressure first; the strain counts from the end of\n"
       "compaction. Output: run.h5 (-o) and/or the scalar series as TSV on stdout (--tsv).\n"
       "Defaults relative to the grains: --lx --ly 5 d_max, --tooth-length d_max, --tooth-height\n"
-      "d_max, --margin d_max, --kappa 1e4, skin 0.1 d_min.",
+      "d_max, --margin d_max, --kappa 1e4, skin 0.1 d_min.\n"
+      "--scene le: instead, a wall-free triply periodic Lees-Edwards cube at constant volume\n"
+      "(--phi, --rate, --kn required; docs/shear-sim.md, \"Lees-Edwards box\").",
       "shear-sim"};
   tools::add_version_flag(app);
   scene::ShearCellConfig cfg;
@@ -71,6 +209,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--pressure", cfg.pressure, "target normal stress on the top plate (Pa), required");
   app.add_option("--rate", cfg.rate, "shear rate (1/s), required");
+  std::string scene_name = "cell";
+  double phi = scene::kUnset;
+  app.add_option("--scene", scene_name, "cell: the sawtooth shear cell; le: periodic Lees-Edwards box")
+      ->capture_default_str();
+  app.add_option("--phi", phi, "--scene le only: imposed solid fraction, (--phi-init, 0.74), required");
+  long long compress_steps = scene::kCompressionSteps;
+  app.add_option("--compress-steps", compress_steps,
+                 "--scene le only: time steps of the isotropic compression to --phi, [1, 1e9]")
+      ->capture_default_str();
   app.add_option("--lx", cfg.lx, "box length in the flow direction x (m); default 5 d_max");
   app.add_option("--ly", cfg.ly, "box length in the vorticity direction y (m); default 5 d_max");
   app.add_option("--tooth-length", cfg.tooth_length, "tooth length (m), rounded so lx holds whole teeth; default d_max");
@@ -116,12 +263,39 @@ int main(int argc, char** argv) {
     omp_set_num_threads(threads);
 #endif
     if (checkpoint.empty() && !output.empty()) checkpoint = output + ".ckpt";
+    if (scene_name != "cell" && scene_name != "le")
+      throw UsageError("--scene: must be cell or le, got '" + scene_name + "'");
+    bool scene_le = scene_name == "le";
+    const DriveOptions opt{threads, tsv, quiet, checkpoint_every, stop_after, output, checkpoint, save_compacted};
     std::unique_ptr<scene::ShearCell> cell;
+    std::unique_ptr<scene::LeBox> le;
     if (!resume.empty()) {
       std::ifstream in(resume, std::ios::binary);
       if (!in) throw RuntimeFailure("--resume: cannot open " + resume);
-      cell = std::make_unique<scene::ShearCell>(scene::ShearCell::restore(in, any_version));
+      scene_le = scene::LeBox::is_checkpoint(in);
+      if (scene_le) le = std::make_unique<scene::LeBox>(scene::LeBox::restore(in, any_version));
+      else cell = std::make_unique<scene::ShearCell>(scene::ShearCell::restore(in, any_version));
+    } else if (scene_le) {
+      for (const char* f : {"--pressure", "--kappa", "--lx", "--ly", "--tooth-length", "--tooth-height",
+                            "--tooth-apex", "--margin", "--servo-tau", "--no-slip-compensation"})
+        if (app.count(f) > 0)
+          throw UsageError(std::string(f) + ": not used by --scene le (a wall-free cube at constant volume; "
+                                            "give --phi, --rate and --kn)");
+      if (diameters.empty()) throw UsageError("--diameters: required (a gsd-gen table, or '-' for stdin)");
+      scene::ShearCellConfig tab;
+      scene::read_diameters(diameters, tab);
+      scene::LeBoxConfig c;
+      c.diameters = tab.diameters, c.dist = tab.dist, c.eta = tab.eta, c.dmin = tab.dmin, c.dmax = tab.dmax;
+      c.density = cfg.density, c.en = cfg.en, c.kt_ratio = cfg.kt_ratio, c.mu = cfg.mu, c.kn = cfg.kn;
+      c.dt_frac = cfg.dt_frac, c.phi = phi, c.rate = cfg.rate, c.strain = cfg.strain, c.steps = steps;
+      c.output_every = cfg.output_every, c.seed = cfg.seed, c.skin = cfg.skin, c.phi_init = cfg.phi_init;
+      c.compress_steps = compress_steps;
+      c.command = io::quote_command_line(argc, argv);
+      c.run_id = !cfg.run_id.empty() ? cfg.run_id : output.empty() ? "shear-sim" : output;
+      le = std::make_unique<scene::LeBox>(c);
     } else {
+      for (const char* f : {"--phi", "--compress-steps"})
+        if (app.count(f) > 0) throw UsageError(std::string(f) + ": only with --scene le (the cell imposes --pressure)");
       if (diameters.empty()) throw UsageError("--diameters: required (a gsd-gen table, or '-' for stdin)");
       cfg.steps = steps;
       cfg.slip_compensation = !no_slip;
@@ -130,119 +304,7 @@ int main(int argc, char** argv) {
       if (cfg.run_id.empty()) cfg.run_id = output.empty() ? "shear-sim" : output;
       cell = std::make_unique<scene::ShearCell>(cfg);
     }
-    cell->set_threads(threads);
-    scene::rw::SeriesTsvWriter tsv_out(std::cout);
-    if (tsv) tsv_out.write_all(cell->writer().state());
-    using clock = std::chrono::steady_clock;
-    const auto t0 = clock::now();
-    auto last_ckpt = t0, last_progress = t0;
-    const std::int64_t steps0 = cell->steps_total();
-    const std::int64_t rebuilds0 = cell->system().rebuilds;
-
-    scene::RunHooks hooks;
-    if (tsv) hooks.on_row = [&](const scene::rw::SeriesRow& r) { tsv_out.write_row(r); };
-    // Shear-phase bookkeeping for the summary (benchmarks time the shear phase only).
-    bool shear_seen = false;
-    clock::time_point t_shear;
-    std::int64_t steps_shear0 = 0, rebuilds_shear0 = 0;
-    dem::StepTimes times_shear0;
-    double measure_shear0 = 0;
-    hooks.stop_requested = [&] {
-      if (!shear_seen && cell->phase() != scene::ShearCell::Phase::kCompaction) {
-        shear_seen = true;
-        steps_shear0 = cell->steps_total(), rebuilds_shear0 = cell->system().rebuilds;
-        if (!save_compacted.empty()) write_checkpoint(*cell, save_compacted);
-        t_shear = clock::now();
-        times_shear0 = cell->system().timing, measure_shear0 = cell->measure_seconds();
-      }
-      if (stop_after > 0 && cell->steps_total() >= stop_after && g_signal == 0) g_signal = SIGTERM;
-      return g_signal != 0;
-    };
-    if (!checkpoint.empty()) {
-      hooks.checkpoint_due = [&] {
-        if (cell->steps_total() % 256 != 0) return false;
-        return std::chrono::duration<double>(clock::now() - last_ckpt).count() >= checkpoint_every;
-      };
-      hooks.write_checkpoint = [&] {
-        write_checkpoint(*cell, checkpoint);
-        last_ckpt = clock::now();
-      };
-    }
-    double f0 = -1, tf0 = 0;  // shear fraction and time at the first shear progress line (ETA)
-    if (!quiet)
-      hooks.progress = [&](const std::string& msg) {
-        const auto now = clock::now();
-        if (msg.rfind("compaction done", 0) != 0 && std::chrono::duration<double>(now - last_progress).count() < 5)
-          return;
-        last_progress = now;
-        const double el = std::chrono::duration<double>(now - t0).count();
-        const double ps = double(cell->steps_total() - steps0) * double(cell->system().p.size()) / std::max(el, 1e-9);
-        std::string eta;
-        const double f = cell->shear_fraction();
-        if (f > 0) {
-          if (f0 < 0) f0 = f, tf0 = el;
-          if (f > f0 && el > tf0) {
-            char b[64];
-            std::snprintf(b, sizeof b, ", ETA %.0f s", (1 - f) * (el - tf0) / (f - f0));
-            eta = b;
-          }
-        }
-        std::cerr << "shear-sim: " << msg << "  [" << io::format_number(ps) << " particle-steps/s" << eta << "]\n";
-      };
-
-    auto summary = [&](const char* how) {
-      const double el = std::chrono::duration<double>(clock::now() - t0).count();
-      const std::int64_t ns = cell->steps_total() - steps0;
-      const double ps = double(ns) * double(cell->system().p.size()) / std::max(el, 1e-9);
-      std::cerr << "shear-sim: " << how << ": " << cell->steps_total() << " steps (" << ns
-                << " in this process), " << io::format_number(ps) << " particle-steps/s, "
-                << (cell->system().rebuilds - rebuilds0) << " neighbour rebuilds, "
-                << cell->system().p.size() << " particles, " << io::format_number(el) << " s";
-      if (shear_seen) {
-        // Shear phase only: throughput, pair-list and contact counts per particle, time split (%).
-        const auto& sys = cell->system();
-        const double ts = std::chrono::duration<double>(clock::now() - t_shear).count();
-        const std::int64_t nss = cell->steps_total() - steps_shear0;
-        const double np = double(sys.p.size());
-        const dem::StepTimes& a = sys.timing;
-        const double tn = a.neighbor - times_shear0.neighbor, tp = a.pairs - times_shear0.pairs;
-        const double tw = a.walls - times_shear0.walls, ti = a.integrate - times_shear0.integrate;
-        const double tm = cell->measure_seconds() - measure_shear0;
-        const double pct = 100 / std::max(ts, 1e-12);
-        char b[512];
-        std::snprintf(b, sizeof b,
-                      "; shear: %lld steps, %.4g particle-steps/s, %.4g ns/particle-step, %lld rebuilds, "
-                      "%.4g neighbours/particle, %.4g contacts/particle; split %%: neighbour %.1f "
-                      "pairs %.1f walls %.1f integrate %.1f measure %.1f other %.1f",
-                      static_cast<long long>(nss), double(nss) * np / std::max(ts, 1e-12),
-                      1e9 * ts / std::max(double(nss) * np, 1.0),
-                      static_cast<long long>(sys.rebuilds - rebuilds_shear0), 2.0 * double(sys.n_pairs()) / np,
-                      contacts_per_particle(sys), tn * pct, tp * pct, tw * pct, ti * pct,
-                      tm * pct, (ts - tn - tp - tw - ti - tm) * pct);
-        std::cerr << b;
-      }
-      std::cerr << "\n";
-    };
-    bool done = false;
-    try {
-      done = cell->run(hooks);
-    } catch (const RuntimeFailure&) {
-      summary("failed");  // the error itself follows (the last checkpoint, if any, is kept)
-      throw;
-    }
-    if (!done) {
-      const int sig = g_signal;
-      if (!checkpoint.empty()) {
-        write_checkpoint(*cell, checkpoint);
-        std::cerr << "shear-sim: signal " << sig << ": checkpoint written to " << checkpoint << "\n";
-      } else {
-        std::cerr << "shear-sim: signal " << sig << ": no --checkpoint or -o given, state not saved\n";
-      }
-      summary("interrupted");
-      return 128 + sig;
-    }
-    if (!output.empty()) cell->writer().finish(output, io::particle_state_of(cell->system().p));
-    summary("done");
-    return 0;
+    if (scene_le) return drive(*le, opt);
+    return drive(*cell, opt);
   });
 }

@@ -111,6 +111,8 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out)
   }
   // Search.
   std::vector<int> xs, ys, zs;
+  const bool le = box.lees_edwards && box.periodic_z;
+  std::vector<std::vector<int>> le_xs;  // Lees-Edwards: the x cells of each z layer
   const double hlx = 0.5 * box.lx, hly = 0.5 * box.ly, hlz = 0.5 * box.lz;
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
@@ -135,9 +137,26 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out)
       range(xi, R, g.wx, g.nx, true, xs);
       range(yi, R, g.wy, g.ny, true, ys);
       range(zi - g.z0, R, g.wz, g.nz, box.periodic_z, zs);
-      for (int cz : zs)
+      if (le) {
+        // Lees-Edwards: z layer q (unwrapped) lies in the image k = floor(q / nz), shifted in x
+        // by k le_offset, so its x cells cover xi - k le_offset (all x cells when the z range
+        // covers every layer). Each cell is still visited once.
+        const int a = static_cast<int>(std::floor((zi - g.z0 - R) / g.wz));
+        const bool all_z = static_cast<int>(std::floor((zi - g.z0 + R) / g.wz)) - a + 1 >= g.nz;
+        le_xs.resize(zs.size());
+        for (std::size_t q = 0; q < zs.size(); ++q) {
+          if (all_z) {
+            range(0.0, box.lx, g.wx, g.nx, true, le_xs[q]);
+          } else {
+            const int k = (a + static_cast<int>(q) - zs[q]) / g.nz;  // exact: q + a = zs[q] + k nz
+            range(xi - k * box.le_offset, R, g.wx, g.nx, true, le_xs[q]);
+          }
+        }
+      }
+      for (std::size_t qz = 0; qz < zs.size(); ++qz)
         for (int cy : ys)
-          for (int cx : xs) {
+          for (int cx : le ? le_xs[qz] : xs) {
+            const int cz = zs[qz];
             const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx;
             for (int q = g.cell_start[c]; q < g.cell_start[c + 1]; ++q) {
               const int j = g.items[static_cast<std::size_t>(q)];
@@ -145,9 +164,13 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out)
               // Minimum image without divisions (wrapped coordinates: |d| < L); it differs from
               // Box::minimum_image only for |d| ~ L/2, far beyond any cut-off (same list).
               double dx = p.x[j] - xi, dy = p.y[j] - yi, dz = p.z[j] - zi;
-              dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
-              dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
-              if (box.periodic_z) dz = dz > hlz ? dz - box.lz : (dz < -hlz ? dz + box.lz : dz);
+              if (le) {
+                box.minimum_image(dx, dy, dz);
+              } else {
+                dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
+                dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
+                if (box.periodic_z) dz = dz > hlz ? dz - box.lz : (dz < -hlz ? dz + box.lz : dz);
+              }
               const double cut = ri + p.radius[j] + skin;
               if (dx * dx + dy * dy + dz * dz < cut * cut)
                 pairs.emplace_back(std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j));

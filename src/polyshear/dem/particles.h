@@ -11,22 +11,68 @@ namespace polyshear::dem {
 
 /// Simulation box. x and y are always periodic with lengths lx, ly (m), positions wrapped into
 /// [0, lx) x [0, ly). z is periodic with length lz only when periodic_z is set (used by the
-/// wall-free test boxes); otherwise z is bounded by walls and unwrapped.
+/// wall-free test boxes and the Lees-Edwards scene); otherwise z is bounded by walls and unwrapped.
+///
+/// Lees-Edwards (lees_edwards, requires periodic_z): the periodic image above z = lz is shifted
+/// in x by le_offset (m, in [0, lx)) and moves in x at le_velocity (m/s, = shear rate * lz);
+/// the image below is shifted by -le_offset and moves at -le_velocity. Velocities are the full
+/// ones (as LAMMPS's `fix deform ... remap v`): a grain leaving through z = lz re-enters at z - lz
+/// with x shifted by -le_offset and vx by -le_velocity (wrap_le(); the reverse through z = 0).
 struct Box {
   double lx = 1, ly = 1, lz = 1;
   bool periodic_z = false;
+  bool lees_edwards = false;
+  double le_offset = 0;    ///< x shift of the image above (m), in [0, lx)
+  double le_velocity = 0;  ///< x velocity of the image above relative to the box (m/s)
+  /// Distance (m) the periodic images have moved relative to the box since the last neighbour
+  /// build (Lees-Edwards offset travel, box deformation): the Verlet list stays valid while
+  /// 2 max|displacement| + image_travel < skin (reset by System at every build).
+  double image_travel = 0;
 
-  /// Minimum-image convention for a separation vector (m).
+  /// Minimum-image convention for a separation vector (m). Lees-Edwards: z first; the image
+  /// k lz away in z is also shifted by k le_offset in x.
   void minimum_image(double& dx, double& dy, double& dz) const {
+    if (periodic_z) {
+      const double k = std::floor(dz / lz + 0.5);
+      dz -= lz * k;
+      if (lees_edwards) dx -= k * le_offset;
+    }
     dx -= lx * std::floor(dx / lx + 0.5);
     dy -= ly * std::floor(dy / ly + 0.5);
-    if (periodic_z) dz -= lz * std::floor(dz / lz + 0.5);
   }
-  /// Wraps a position into the primary box.
+  /// Wraps a position into the primary box (Lees-Edwards: see wrap_le; the velocity is not
+  /// changed here).
   void wrap(double& x, double& y, double& z) const {
+    if (lees_edwards) {
+      (void)wrap_le(x, y, z);
+      return;
+    }
     wrap1(x, lx);
     wrap1(y, ly);
     if (periodic_z) wrap1(z, lz);
+  }
+  /// Lees-Edwards wrap: a grain at z outside [0, lz) is the image k = floor(z/lz) of the grain at
+  /// (x - k le_offset, y, z - k lz); returns k. The caller changes its vx by -k le_velocity.
+  int wrap_le(double& x, double& y, double& z) const {
+    int k = 0;
+    if (!(z >= 0 && z < lz)) {
+      const double kf = std::floor(z / lz);
+      z -= lz * kf;
+      if (z >= lz) z = 0;
+      x -= kf * le_offset;
+      k = static_cast<int>(kf);
+    }
+    wrap1(x, lx);
+    wrap1(y, ly);
+    return k;
+  }
+  /// Advances the Lees-Edwards offset by le_velocity dt (kept in [0, lx)) and books the travel.
+  void advance_le(double dt) {
+    if (!lees_edwards) return;
+    le_offset += le_velocity * dt;
+    le_offset -= lx * std::floor(le_offset / lx);
+    if (le_offset >= lx) le_offset = 0;
+    image_travel += std::abs(le_velocity * dt);
   }
   /// One coordinate. Fast path without a division for the common case well inside [0, L), where
   /// the general formula leaves v unchanged (floor(v/L) = 0), so the result is bitwise the same.

@@ -53,6 +53,8 @@ struct PairGeo {
   const double *PVX, *PVY, *PVZ, *PWX, *PWY, *PWZ;  // velocities, angular velocities (mid-step)
   double lx, ly, lz, hlx, hly, hlz, dt;
   bool pz;
+  bool le = false;                 // Lees-Edwards box (Box::lees_edwards)
+  double le_off = 0, le_vel = 0;   // its image offset (m) and velocity (m/s)
 };
 
 /// Result of one pair evaluation: kind 0 = no force, 1 = dashpot share only (the pair does not
@@ -77,11 +79,17 @@ template <class Law>
                       double* h, PairEval& o) {
   const double dt = g.dt;
   const PackedGrain &pi = g.P[i], &pj = g.P[j];
-  const double dx = near_image(pj.x - pi.x, g.lx, g.hlx, true),
-               dy = near_image(pj.y - pi.y, g.ly, g.hly, true),
-               dz = near_image(pj.z - pi.z, g.lz, g.hlz, g.pz);
+  double dx = near_image(pj.x - pi.x, g.lx, g.hlx, true), dz = near_image(pj.z - pi.z, g.lz, g.hlz, g.pz);
+  const double dy = near_image(pj.y - pi.y, g.ly, g.hly, true);
+  double du = 0;  // Lees-Edwards: j's image k lz away in z is shifted by k le_off, moves at k le_vel
+  if (g.le) {
+    const double dzr = pj.z - pi.z, k = dzr > g.hlz ? 1.0 : (dzr < -g.hlz ? -1.0 : 0.0);
+    dx = pj.x - pi.x - k * g.le_off;
+    dx -= g.lx * std::floor(dx / g.lx + 0.5);
+    du = k * g.le_vel;  // v_i - (v_j - k le_vel)
+  }
   const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
-  const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
+  const double dvx = pi.vx - pj.vx + du, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
   const double reach = sr + dt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
   if (r2 > reach * reach * (1 + 1e-9)) {
     // Apart by more than dt |v_rel|_1 >= dt |vn|: the boundary weight below would be 0 (the
@@ -112,7 +120,7 @@ template <class Law>
   // (ai w_i + aj w_j) x n
   const double sx = ai * g.PWX[i] + aj * g.PWX[j], sy = ai * g.PWY[i] + aj * g.PWY[j],
                sz = ai * g.PWZ[i] + aj * g.PWZ[j];
-  c.vx = g.PVX[i] - g.PVX[j] + (sy * c.nz - sz * c.ny);
+  c.vx = g.PVX[i] - g.PVX[j] + du + (sy * c.nz - sz * c.ny);
   c.vy = g.PVY[i] - g.PVY[j] + (sz * c.nx - sx * c.nz);
   c.vz = g.PVZ[i] - g.PVZ[j] + (sx * c.ny - sy * c.nx);
   c.cn = cn;
@@ -148,7 +156,7 @@ void System::rebuild_if_needed(bool force, int moved) {
   const std::size_t n = p.size();
   if (!force && moved == 0) return;
   if (!force && moved < 0) {
-    const double lim2 = 0.25 * skin * skin;
+    const double lim = 0.5 * std::max(0.0, skin - box.image_travel), lim2 = lim * lim;
     int need = 0;
     const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
     const bool pz = box.periodic_z;
@@ -201,6 +209,7 @@ void System::rebuild_if_needed(bool force, int moved) {
   pair_delta_.swap(delta);
   pair_f_.swap(f);
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
+  box.image_travel = 0;
   ++rebuilds;
   build_transpose();
   wall_cand_valid_ = false;
@@ -319,7 +328,7 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
   const PairGeo g{PK,
                   p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
                   box.lx,    box.ly,    box.lz,    0.5 * box.lx, 0.5 * box.ly, 0.5 * box.lz,
-                  dt,        box.periodic_z};
+                  dt,        box.periodic_z, box.lees_edwards, box.le_offset, box.le_velocity};
   const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
   chunk_diss_.assign(n_chunks, 0.0);
   if (!cross_.empty()) {
@@ -620,14 +629,18 @@ void System::step_impl(const Law& law) {
   // than skin/2 since the last build).
   int moved = 0;
   double vmax1 = -1;  // >= 0: the drift loop packed the grains for the pair kernel
+  box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
   {
-    const double lim2 = 0.25 * skin * skin;
+    // Valid while 2 max|displacement| + image travel < skin (Box::image_travel).
+    const double lim = 0.5 * std::max(0.0, skin - box.image_travel), lim2 = lim * lim;
     const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
     const bool pz = box.periodic_z;
-    const double *const XR = x_ref_.data(), *const YR = y_ref_.data(), *const ZR = z_ref_.data();
+    double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
+    const double* const YR = y_ref_.data();
     half_kick(p, h, threads_for(n));
     double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
-    const double *const VX = p.vx.data(), *const VY = p.vy.data(), *const VZ = p.vz.data();
+    double* const VX = p.vx.data();
+    const double *const VY = p.vy.data(), *const VZ = p.vz.data();
     const Box bx = box;
     const double step = dt;
     // Also packs what the pair kernel reads (compute_forces): positions, radii and the
@@ -642,7 +655,19 @@ void System::step_impl(const Law& law) {
 #pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : vm) num_threads(threads_for(n))
     for (std::size_t i = 0; i < n; ++i) {
       double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
-      bx.wrap(x, y, z);
+      if (bx.lees_edwards) {
+        // Crossing z: re-enters shifted by the image offset with vx changed by the image
+        // velocity; its list reference moves with it, so x - XR stays the true displacement.
+        const int k = bx.wrap_le(x, y, z);
+        if (k != 0) {
+          VX[i] -= k * bx.le_velocity;
+          double xr = XR[i] - k * bx.le_offset;
+          Box::wrap1(xr, lx);
+          XR[i] = xr, ZR[i] -= k * lz;
+        }
+      } else {
+        bx.wrap(x, y, z);
+      }
       PX[i] = x, PY[i] = y, PZ[i] = z;
       const double dx = near_image(x - XR[i], lx, hx, true);
       const double dy = near_image(y - YR[i], ly, hy, true);

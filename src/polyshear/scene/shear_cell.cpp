@@ -12,6 +12,7 @@
 #include "polyshear/core/version.h"
 #include "polyshear/dem/serialize.h"
 #include "polyshear/gsd/stats.h"
+#include "polyshear/scene/checkpoint_io.h"
 #include "polyshear/io/tsv.h"
 
 namespace polyshear::scene {
@@ -477,8 +478,7 @@ constexpr char kMagic[9] = "PSHCKPT1";
 
 void ShearCell::save(std::ostream& os) const {
   using dem::put, dem::put_vec, dem::put_str;
-  os.write(kMagic, 8);
-  put_str(os, version_string);
+  write_checkpoint_header(os, kMagic);
   put_vec(os, cfg_.diameters);
   const double nums[] = {cfg_.density, cfg_.en, cfg_.kt_ratio, cfg_.mu, cfg_.kn, cfg_.kappa,
                          cfg_.dt_frac, cfg_.pressure, cfg_.rate, cfg_.lx, cfg_.ly, cfg_.tooth_length,
@@ -501,12 +501,7 @@ void ShearCell::save(std::ostream& os) const {
 
 ShearCell ShearCell::restore(std::istream& is, bool any_version) {
   using dem::get, dem::get_vec, dem::get_str;
-  char m[8];
-  is.read(m, 8);
-  if (!is || std::memcmp(m, kMagic, 8) != 0) throw RuntimeFailure("--resume: not a shear-sim checkpoint");
-  const std::string ver = get_str(is);
-  if (ver != version_string && !any_version)
-    throw RuntimeFailure("--resume: checkpoint written by version " + ver + ", this is " + version_string);
+  read_checkpoint_header(is, kMagic, any_version, "shear-sim");
   ShearCell c;
   auto& g = c.cfg_;
   get_vec(is, g.diameters);
@@ -519,11 +514,7 @@ ShearCell ShearCell::restore(std::istream& is, bool any_version) {
   g.steps = get<std::int64_t>(is), g.seed = get<std::uint64_t>(is);
   g.dist = get_str(is), g.run_id = get_str(is), g.command = get_str(is);
   c.sys_.load(is);
-  try {
-    c.writer_.restore(rw::deserialize(get_str(is)));
-  } catch (const std::exception& e) {
-    throw RuntimeFailure(std::string("--resume: corrupt checkpoint (") + e.what() + ")");
-  }
+  read_checkpoint_writer(is, c.writer_);
   c.phase_ = get<Phase>(is);
   double* d[] = {&c.d_min_, &c.d_max_, &c.d_aw_, &c.tc_min_, &c.servo_tau_, &c.v_max_, &c.modulus_,
                  &c.plate_mass_, &c.compaction_limit_, &c.sigma_ema_, &c.t_shear0_,
@@ -532,8 +523,7 @@ ShearCell ShearCell::restore(std::istream& is, bool any_version) {
   c.n_teeth_ = get<int>(is), c.n_bins_ = get<int>(is), c.approaching_ = get<bool>(is);
   c.shear_steps_ = get<std::int64_t>(is), c.steps_per_output_ = get<std::int64_t>(is);
   c.total_shear_steps_ = get<std::int64_t>(is), c.slip_interval_ = get<std::int64_t>(is);
-  is.read(m, 8);
-  if (!is || std::memcmp(m, kMagic, 8) != 0) throw RuntimeFailure("--resume: truncated checkpoint");
+  read_checkpoint_footer(is, kMagic);
   return c;
 }
 
