@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
   app.add_option("--kappa", cfg.kappa, "stiffness number kn/(pressure d_aw), [10, 1e9] (default 1e4)");
   app.add_option("--dt-frac", cfg.dt_frac, "time step / smallest-pair contact time, (0, bound ~0.25]")
       ->capture_default_str();
-  app.add_option("--pressure", cfg.pressure, "target normal stress on the top plate (Pa), required");
+  app.add_option("--pressure", cfg.pressure, "target normal stress on the top plate (Pa), required; --scene le: optional, sigma_zz held by the box height");
   app.add_option("--rate", cfg.rate, "shear rate (1/s), required");
   std::string scene_name = "cell";
   double phi = scene::kUnset;
@@ -276,17 +276,18 @@ int main(int argc, char** argv) {
       if (scene_le) le = std::make_unique<scene::LeBox>(scene::LeBox::restore(in, any_version));
       else cell = std::make_unique<scene::ShearCell>(scene::ShearCell::restore(in, any_version));
     } else if (scene_le) {
-      for (const char* f : {"--pressure", "--kappa", "--lx", "--ly", "--tooth-length", "--tooth-height",
+      for (const char* f : {"--kappa", "--lx", "--ly", "--tooth-length", "--tooth-height",
                             "--tooth-apex", "--margin", "--servo-tau", "--no-slip-compensation"})
         if (app.count(f) > 0)
           throw UsageError(std::string(f) + ": not used by --scene le (a wall-free cube at constant volume; "
-                                            "give --phi, --rate and --kn)");
+                                            "give --phi, --rate, --kn and optionally --pressure)");
       if (diameters.empty()) throw UsageError("--diameters: required (a gsd-gen table, or '-' for stdin)");
       scene::ShearCellConfig tab;
       scene::read_diameters(diameters, tab);
       scene::LeBoxConfig c;
       c.diameters = tab.diameters, c.dist = tab.dist, c.eta = tab.eta, c.dmin = tab.dmin, c.dmax = tab.dmax;
       c.density = cfg.density, c.en = cfg.en, c.kt_ratio = cfg.kt_ratio, c.mu = cfg.mu, c.kn = cfg.kn;
+      c.pressure = cfg.pressure;
       c.dt_frac = cfg.dt_frac, c.phi = phi, c.rate = cfg.rate, c.strain = cfg.strain, c.steps = steps;
       c.output_every = cfg.output_every, c.seed = cfg.seed, c.skin = cfg.skin, c.phi_init = cfg.phi_init;
       c.compress_steps = compress_steps;

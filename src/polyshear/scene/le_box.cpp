@@ -43,6 +43,10 @@ void validate(const LeBoxConfig& c) {
           "--phi-init: must be in [0.01, 0.35], got " + num(c.phi_init));
   require(std::isfinite(c.phi) && c.phi > c.phi_init && c.phi < 0.74,
           "--phi: required with --scene le, in (--phi-init = " + num(c.phi_init) + ", 0.74), got " + num(c.phi));
+  if (!std::isnan(c.pressure))
+    require(std::isfinite(c.pressure) && c.pressure > 0 && c.pressure <= 1e12,
+            "--pressure: with --scene le optional (constant sigma_zz via the box height), in (0, 1e12] Pa, got " +
+                num(c.pressure));
   require(c.compress_steps >= 1 && c.compress_steps <= 1000000000LL,
           "--compress-steps: must be in [1, 1e9], got " + std::to_string(c.compress_steps));
   // The contact model, time step, skin, strain/steps and the collision-overlap bound exactly as
@@ -137,8 +141,8 @@ LeBox::LeBox(LeBoxConfig cfg) : cfg_(std::move(cfg)) {
       {"eta", cfg_.eta}, {"dmin", std::isnan(cfg_.dmin) ? d_min_ : cfg_.dmin},
       {"dmax", std::isnan(cfg_.dmax) ? d_max_ : cfg_.dmax}, {"mu_p", p.mu}, {"en", p.en},
       {"kt_ratio", p.kt_ratio}, {"density", cfg_.density},
-      // The box has no imposed pressure (constant volume): NaN; sigma_n is measured.
-      {"pressure", std::nan("")}, {"rate", cfg_.rate}, {"kn", p.kn}, {"kappa", std::nan("")},
+      // Constant volume: no imposed pressure (NaN); sigma_n is measured.
+      {"pressure", cfg_.pressure}, {"rate", cfg_.rate}, {"kn", p.kn}, {"kappa", std::nan("")},
       {"dt", sys_.dt}, {"n_particles", double(cfg_.diameters.size())}, {"seed", double(cfg_.seed)},
       {"d_mean", st.d_mean}, {"d_aw", st.d_aw}, {"S_v", st.S_v}, {"delta_v", st.delta_v},
       {"I_GVD", st.I_GVD}, {"lx", l1_}, {"ly", l1_},
@@ -272,6 +276,25 @@ void LeBox::start_shear() {
   shear_steps_ = 0;
 }
 
+void LeBox::control_pressure() {
+  // sigma_zz of the box (contact + kinetic relative to the affine profile), then a first-order
+  // relaxation of lz towards the target (relative step capped at 1e-3).
+  const auto& p = sys_.p;
+  const dem::ContactSet cs = sys_.contacts();
+  const double V = sys_.box.lx * sys_.box.ly * sys_.box.lz;
+  double s = 0;
+  for (std::size_t k = 0; k < cs.size(); ++k) s -= cs.fz[k] * cs.lz[k];
+  for (std::size_t i = 0; i < p.size(); ++i) s += p.mass[i] * p.vz[i] * p.vz[i];
+  s /= V;
+  const double tau_p = kBarostatStrain / cfg_.rate;
+  const double e = std::clamp(10 * sys_.dt / tau_p * (s - cfg_.pressure) / cfg_.pressure, -1e-3, 1e-3);
+  const double f = 1 + e, lz = sys_.box.lz * f;
+  for (std::size_t i = 0; i < p.size(); ++i) sys_.p.z[i] = std::min(p.z[i] * f, std::nextafter(lz, 0.0));
+  sys_.box.image_travel += std::abs(lz - sys_.box.lz);
+  sys_.box.lz = lz;
+  sys_.box.le_velocity = cfg_.rate * lz;
+}
+
 void LeBox::output_row() {
   const msr::Observables o = le_observables(sys_, cfg_.rate, n_bins_);
   if (writer_.n_rows() == 0) writer_.set_vx_profile_z(o.profile.z_centre, "bin centre height z (m) in [0, lz)");
@@ -306,6 +329,7 @@ bool LeBox::run(const RunHooks& hooks) {
     }
     sys_.step();
     ++shear_steps_;
+    if (!std::isnan(cfg_.pressure) && shear_steps_ % 10 == 0) control_pressure();
     if (shear_steps_ % steps_per_output_ == 0 || shear_steps_ == total_shear_steps_) {
       const auto tm0 = std::chrono::steady_clock::now();
       output_row();
@@ -340,7 +364,7 @@ void LeBox::save(std::ostream& os) const {
   put_vec(os, cfg_.diameters);
   const double nums[] = {cfg_.density, cfg_.en,     cfg_.kt_ratio, cfg_.mu,       cfg_.kn,
                          cfg_.dt_frac, cfg_.phi,    cfg_.rate,     cfg_.strain,   cfg_.output_every,
-                         cfg_.skin,    cfg_.phi_init, cfg_.eta,    cfg_.dmin,     cfg_.dmax};
+                         cfg_.skin,    cfg_.phi_init, cfg_.eta,    cfg_.dmin,     cfg_.dmax, cfg_.pressure};
   for (double v : nums) put(os, v);
   put(os, cfg_.steps), put(os, cfg_.seed);
   put_str(os, cfg_.dist), put_str(os, cfg_.run_id), put_str(os, cfg_.command);
@@ -361,7 +385,7 @@ LeBox LeBox::restore(std::istream& is, bool any_version) {
   auto& g = c.cfg_;
   get_vec(is, g.diameters);
   double* nums[] = {&g.density, &g.en,   &g.kt_ratio, &g.mu,   &g.kn,   &g.dt_frac, &g.phi, &g.rate,
-                    &g.strain,  &g.output_every, &g.skin, &g.phi_init, &g.eta, &g.dmin, &g.dmax};
+                    &g.strain,  &g.output_every, &g.skin, &g.phi_init, &g.eta, &g.dmin, &g.dmax, &g.pressure};
   for (double* v : nums) *v = get<double>(is);
   g.steps = get<std::int64_t>(is), g.seed = get<std::uint64_t>(is);
   g.dist = get_str(is), g.run_id = get_str(is), g.command = get_str(is);

@@ -24,6 +24,9 @@ namespace polyshear::scene {
 /// Default time steps of the isotropic compression (as the LAMMPS cross-check).
 inline constexpr std::int64_t kCompressionSteps = 20000;
 
+/// Relaxation time of the optional pressure control, in units of 1/rate (docs/shear-sim.md).
+inline constexpr double kBarostatStrain = 1.0;
+
 /// Every input of a Lees-Edwards run (SI units). Unset (NaN) values take the documented defaults.
 struct LeBoxConfig {
   std::vector<double> diameters;  ///< (m), one per grain
@@ -35,6 +38,10 @@ struct LeBoxConfig {
   double dt_frac = 0.02;          ///< time step / smallest-pair contact time
   double phi = kUnset;            ///< imposed solid fraction, required, (phi_init, 0.74)
   double rate = kUnset;           ///< shear rate gdot (1/s), required
+  /// Optional (NaN: constant volume): normal stress sigma_zz (contact + kinetic, Pa) held during
+  /// the shear by the box height, lz <- lz (1 + 10 dt (sigma_zz - P) / (P tau_p)) every 10 steps
+  /// with tau_p = kBarostatStrain / rate (the grains' z scaled with it).
+  double pressure = kUnset;
   double strain = kUnset;         ///< shear strain to run after compression
   std::int64_t steps = -1;        ///< or: number of shear steps
   double output_every = 0.05;     ///< strain between outputs
@@ -94,6 +101,7 @@ class LeBox {
   void compress_step();
   void start_shear();
   void output_row();
+  void control_pressure();
 
   LeBoxConfig cfg_;
   dem::System sys_;
