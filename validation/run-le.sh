@@ -7,8 +7,11 @@
 #   lep-IIN     constant sigma_zz = 1000 Pa (--pressure) at I = IN (LEP_CASES)
 #   le540-phi0.5925  a 540-grain cube (8.1 d wide) at phi = 0.5925
 #   cell12-I0.03     the sawtooth cell 12 d x 12 d (2025 grains), I = 0.03, kappa = 1e3, strain 3
+#   cell8-base, cell8-teeth2d, cell8-noslip   the 8 d x 8 d cell (900 grains) at I = 0.03: default,
+#                    teeth 2 d long and high, without slip compensation
 # and writes OUT_DIR/summary-le.tsv: means over strain 4-8 (cell: second half), mu = ratio of
-# the mean contact stresses -sigma_xz/sigma_zz (as LAMMPS), its standard error from 4 blocks,
+# the mean contact stresses -sigma_xz/sigma_zz (as LAMMPS; the cell: of its bulk slab), its
+# standard error from 4 blocks,
 # I = gdot d sqrt(rho/p_zz) with p_zz the mean total normal stress, phi, p_zz.
 set -euo pipefail
 BIN=${1:?usage: run-le.sh BIN_DIR [OUT_DIR]}
@@ -29,8 +32,12 @@ for c in $LEP_CASES; do run "lep-I${c%%:*}" $LE --diameters "$(gen 1000)" --phi 
 run le540-phi0.5925 $LE --diameters "$(gen 540)" --phi 0.5925 --rate 0.47
 run cell12-I0.03 --diameters "$(gen 2025)" --pressure 1000 --rate 0.9486832981 --mu 0.3 --en 0.5 --kappa 1e3 \
   --strain 3 --output-every 0.02 --lx 0.24 --ly 0.24
+C8="--pressure 1000 --rate 0.9486832981 --mu 0.3 --en 0.5 --kappa 1e3 --strain 3 --output-every 0.02 --lx 0.16 --ly 0.16"
+run cell8-base --diameters "$(gen 900)" $C8
+run cell8-teeth2d --diameters "$(gen 900)" $C8 --tooth-height 0.04 --tooth-length 0.04
+run cell8-noslip --diameters "$(gen 900)" $C8 --no-slip-compensation
 printf 'case\tI\tmu\tmu_err\tphi\tp_zz\trows\n' >"$OUT/summary-le.tsv"
-for f in "$OUT"/le-*.tsv "$OUT"/lep-*.tsv "$OUT"/le540-*.tsv "$OUT"/cell12-*.tsv; do
+for f in "$OUT"/le-*.tsv "$OUT"/lep-*.tsv "$OUT"/le540-*.tsv "$OUT"/cell12-*.tsv "$OUT"/cell8-*.tsv; do
   [ -s "$f" ] || continue
   awk -F'\t' -v name="$(basename "$f" .tsv)" -v d=0.02 -v rho=2500 '
     /^# rate: / { g = $0; sub(/^# rate: /, "", g) }
