@@ -8,7 +8,7 @@
 #   le540-phi0.5925  a 540-grain cube (8.1 d wide) at phi = 0.5925
 #   cell12-I0.03     the sawtooth cell 12 d x 12 d (2025 grains), I = 0.03, kappa = 1e3, strain 3
 #   cell8-base, cell8-teeth2d, cell8-noslip   the 8 d x 8 d cell (900 grains) at I = 0.03: default,
-#                    teeth 2 d long and high, without slip compensation
+#                    teeth 2 d long and high, without slip compensation; teeth 2 d at I = 0.1 (strain 4)
 # and writes OUT_DIR/summary-le.tsv: means over strain 4-8 (cell: second half), mu = ratio of
 # the mean contact stresses -sigma_xz/sigma_zz (as LAMMPS; the cell: of its bulk slab), its
 # standard error from 4 blocks,
@@ -36,6 +36,8 @@ C8="--pressure 1000 --rate 0.9486832981 --mu 0.3 --en 0.5 --kappa 1e3 --strain 3
 run cell8-base --diameters "$(gen 900)" $C8
 run cell8-teeth2d --diameters "$(gen 900)" $C8 --tooth-height 0.04 --tooth-length 0.04
 run cell8-noslip --diameters "$(gen 900)" $C8 --no-slip-compensation
+run cell8-teeth2d-I0.1 --diameters "$(gen 900)" --pressure 1000 --rate 3.16227766 --mu 0.3 --en 0.5 --kappa 1e3 \
+  --strain 4 --output-every 0.02 --lx 0.16 --ly 0.16 --tooth-height 0.04 --tooth-length 0.04
 printf 'case\tI\tmu\tmu_err\tphi\tp_zz\trows\n' >"$OUT/summary-le.tsv"
 for f in "$OUT"/le-*.tsv "$OUT"/lep-*.tsv "$OUT"/le540-*.tsv "$OUT"/cell12-*.tsv "$OUT"/cell8-*.tsv; do
   [ -s "$f" ] || continue
