@@ -36,8 +36,10 @@
 # Also checks that the series of every thread count is byte-identical to the one-thread run.
 #
 # Size scan (SCAN="1000 5000 20000 100000"): fresh runs from the dilute initial column, stopped after
-# PS/N steps of the compaction phase (no compacted packing needed), poly workload, one thread; CPU
-# throughput and peak RSS per N (cost and memory slope per particle).
+# PS/N steps of the compaction phase (no compacted packing needed), poly workload, one thread, box
+# widened as sqrt(N/5000) above 5000 grains (same column height); CPU throughput and peak RSS per N
+# (cost and memory slope per particle). bench/size-scan.sh runs the same scan for several
+# binaries interleaved (before/after comparisons).
 set -euo pipefail
 BIN=${BIN:-build/bin}
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}  # spinning threads are ruinous on a shared machine
@@ -181,9 +183,10 @@ if [ -n "$SCAN" ]; then
   for n in $SCAN; do
     steps=$(awk -v p="$PS" -v n="$n" 'BEGIN {s = int(p / n); if (s < 20) s = 20; print s}')
     [ -s "$WORK/scan$n.d.tsv" ] || "$BIN/gsd-gen" $gen -n "$n" --seed 1 -o "$WORK/scan$n.d.tsv"
+    box=$(awk -v n="$n" 'BEGIN {f = n > 5000 ? sqrt(n / 5000) : 1; printf "%.6g", 0.5 * f}')  # column height of N = 5000
     run() {  # steps -> CPU seconds (and RSS in $WORK/scan.err)
       { time $TIME -f "RSS %M" "$BIN/shear-sim" --diameters "$WORK/scan$n.d.tsv" --density 2500 --kn 5e5 --en 0.5 \
-        --mu 0.3 --dt-frac 0.069 --pressure 1000 --rate "$rate" --steps 100 --seed 1 --quiet \
+        --mu 0.3 --dt-frac 0.069 --pressure 1000 --rate "$rate" --steps 100 --seed 1 --quiet --lx "$box" --ly "$box" \
         --stop-after-steps "$1" >/dev/null 2>"$WORK/scan.err" || true; } 2>>"$WORK/scan.err"
       cpu_of "$WORK/scan.err"
     }
