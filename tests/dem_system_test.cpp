@@ -343,11 +343,12 @@ TEST_SUITE("unit/dem") {
     // that spring; its energy must be booked as dissipated, or the closure error stays at a few
     // per cent whatever the time step (it was 3 % in a sheared cell at mu_p = 0.9, e_n = 0.1).
     // With the booking, the closure error is that of the integrator and shrinks with dt (first
-    // order in gamma dt for the dashpot, tests/tradeoff_dashpot_test.cpp): a factor 4 in dt must
-    // shrink it by clearly more than 2.
+    // order in gamma dt for the dashpot, tests/tradeoff_dashpot_test.cpp): a factor 8 in dt must
+    // shrink it by clearly more than 2.5. (Measured: 4.7e-4 at dt/2, 9.0e-5 at dt/16; at dt itself
+    // 3.8e-4, a second-order term of the dashpot velocity partly cancelling the first-order one.)
     double err[2];
     for (int r = 0; r < 2; ++r) {
-      const int sub = r == 0 ? 1 : 4;
+      const int sub = r == 0 ? 2 : 16;
       System s = gas(100, 0.002, 0.004, 0.35, 0.1, 0.9, 17);
       s.dt /= sub;
       const double e0 = s.kinetic_energy() + s.elastic_energy();
@@ -356,7 +357,7 @@ TEST_SUITE("unit/dem") {
       REQUIRE(s.dissipated > 0.3 * e0);
       err[r] = std::abs(e + s.dissipated - e0) / s.dissipated;
     }
-    MESSAGE("closure error / dissipated: dt " << err[0] << ", dt/4 " << err[1]);
+    MESSAGE("closure error / dissipated: dt/2 " << err[0] << ", dt/16 " << err[1]);
     CHECK(err[1] < err[0] / 2.5);
   }
 }

@@ -223,6 +223,62 @@ TEST_SUITE("unit/shear-sim") {
     CHECK(first.scalars[col(w, "wall_sigma_n_top")] == approx_rel(1000).epsilon(0.1));
   }
 
+  TEST_CASE(
+      "compaction with the light plate: I = 1e-4 at kappa = 1e2 compacts (it crushed before)") {
+    // Regression (docs/extremes.md, bound 3): 52 grains of 5 cm in a 3 x 3 d box, I = 1e-4,
+    // kappa = 1e2, dt = t_c/20. The shear's plate mass M ~ 1/rate is about 1000 times the grains'
+    // mass; compacting with it crushed the packing (overlap beyond half a radius within the first
+    // few thousand steps, at dt and dt/2). The compaction plate now has the grains' mass.
+    ShearCellConfig c;
+    c.diameters.assign(52, 0.05);
+    c.lx = c.ly = 0.15;
+    c.pressure = 1000, c.kappa = 100, c.mu = 0.3, c.en = 0.5, c.dt_frac = 0.05;
+    c.rate = 1e-4 * std::sqrt(c.pressure / c.density) / 0.05;
+    c.strain = 1e-4, c.output_every = 5e-5;
+    ShearCell cell(c);
+    double grains = 0;
+    for (double d : c.diameters)
+      grains += c.density * std::numbers::pi / 6 * d * d * d;
+    CHECK(cell.compaction_mass() == approx_rel(grains).epsilon(1e-12));
+    REQUIRE_NOTHROW(cell.run({}));
+    const auto &w = cell.writer();
+    const auto &first = w.state().rows.front();
+    // Static load at kappa = 1e2: the largest overlap is 6-16 / kappa (docs/extremes.md), far below
+    // the blow-up bound 0.25; the plate carries the target stress; the packing is dense.
+    CHECK(first.scalars[col(w, "max_overlap")] < 0.2);
+    CHECK(first.scalars[col(w, "wall_sigma_n_top")] == approx_rel(1000).epsilon(0.1));
+    CHECK(first.scalars[col(w, "phi_s")] > 0.5);
+  }
+
+  TEST_CASE(
+      "up-front refusal: the dashpot bound names --dt-frac, --en and the bound; omega warns") {
+    auto c = small_cell(50, 1.0);
+    c.en = 0.05, c.dt_frac = 0.05; // 12-contact gamma dt = 1.8, bound dt-frac 0.022
+    try {
+      validate(c);
+      FAIL("accepted e_n = 0.05 at t_c/20");
+    } catch (const UsageError &e) {
+      const std::string m = e.what();
+      CHECK(m.find("--dt-frac") != std::string::npos);
+      CHECK(m.find("--en") != std::string::npos);
+      CHECK(m.find("dashpot stability bound 0.0219") != std::string::npos);
+    }
+    c.dt_frac = 0.02;
+    CHECK_NOTHROW(validate(c));
+    // omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) (d_max/d_min): mono at I = 1, kappa = 1e2 is
+    // 0.1.
+    ShearCellConfig m;
+    m.diameters.assign(10, 0.02);
+    m.pressure = 1000, m.kappa = 100, m.strain = 1;
+    m.rate = 0.9 * std::sqrt(m.pressure / m.density) / 0.02; // omega = 0.09: no warning
+    CHECK(collision_omega(m) == approx_rel(0.09).epsilon(1e-12));
+    CHECK(warnings(m).empty());
+    m.rate *= 2; // omega = 0.18
+    REQUIRE(warnings(m).size() == 1);
+    CHECK(warnings(m)[0].find("omega") != std::string::npos);
+    CHECK_NOTHROW(validate(m)); // a warning, not a refusal (E = 0.065 < 0.25)
+  }
+
   TEST_CASE("--no-slip-compensation: the plate moves at exactly rate H(t)") {
     auto c = small_cell(150, 0.05);
     c.slip_compensation = false;

@@ -76,17 +76,19 @@ TEST_SUITE("unit/tradeoff") {
         err.push_back(rms_error(f, en));
       for (std::size_t k = 0; k < fr.size(); ++k)
         MESSAGE("dt/tc ", fr[k], ": rms gap error / (v0 tc) ", err[k]);
-      // least-squares slope of log(err) against log(dt)
+      // least-squares slope of log(err) against log(dt), over dt <= t_c/25 (the asymptotic range:
+      // at e_n = 0.9 the error at t_c/12.5 is 40 times that at t_c/25, a pre-asymptotic jump)
       double sx = 0, sy = 0, sxx = 0, sxy = 0;
-      const double n = double(fr.size());
-      for (std::size_t k = 0; k < fr.size(); ++k) {
+      const double n = double(fr.size() - 1);
+      for (std::size_t k = 1; k < fr.size(); ++k) {
         const double x = std::log(fr[k]), y = std::log(err[k]);
         sx += x, sy += y, sxx += x * x, sxy += x * y;
       }
       const double order = (n * sxy - sx * sy) / (n * sxx - sx * sx);
       MESSAGE("observed order ", order);
       // second order expected (velocity Verlet; the dashpot's predicted velocity and onset weight
-      // are built to keep it); measured 1.93 (e_n = 0.5) and 2.14 (e_n = 0.9)
+      // are built to keep it); measured 2.01 (e_n = 0.5) and 2.14 (e_n = 0.9) with beta = 1/4
+      // (contact_law.h; 1.93 and 2.14 over all five steps with the former beta = 1)
       CHECK(order > 1.7);
       CHECK(order < 2.3);
       // and the error at the default dt = t_c/50 is small against the gap scale v0 t_c

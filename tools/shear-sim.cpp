@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
       cfg.command = io::quote_command_line(argc, argv);
       if (cfg.run_id.empty()) cfg.run_id = output.empty() ? "shear-sim" : output;
       cell = std::make_unique<scene::ShearCell>(cfg);
+      for (const auto &w : scene::warnings(cfg))
+        std::cerr << "shear-sim: warning: " << w << "\n";
     }
     cell->set_threads(threads);
     scene::rw::SeriesTsvWriter tsv_out(std::cout);

@@ -7,24 +7,33 @@
 # Full grid (TIER=2): mu_p {1e-4, 0.1, 0.3, 0.9, 2} x e_n {0.05, 0.5, 0.99} x GSD {mono (size ratio
 # 1), D3_e2_r3 (3.16, the widest D3 of the quick sweep), D1_e1_r1 (10), D3_e2_r1 (10, the widest
 # D3)} x I_cw {1e-4, 1e-3, 1e-2, 0.1, 1} x P {1000, 50} Pa, each at dt-frac DT and DT/2.
-# The default (TIER=1) is a reduced subset that fits in minutes of one core: the whole mu_p x e_n
-# plane for mono at I = 0.1, the I range for mono at mu_p = 0.3, e_n = 0.5, the corners of the
-# plane for D3_e2_r3 at I = 0.01 and 1, two points of each 10:1 GSD, the pressure pair at two
-# points, and the halved time step at every point of the corners.
-# Tiny systems: box BOX (3) d_max, gap HEIGHT (5) d_max (the 10:1 GSDs: 2.1 x 4 d_max, the smallest
+# The default (TIER=1) is a reduced subset, ordered by priority (run-design.sh runs it top down,
+# so a stopped run keeps the most important points): the whole mu_p x e_n plane for mono at
+# I = 0.1 (half-step twins at its corners), the I range 1e-4 ... 1 for mono at mu_p = 0.3,
+# e_n = 0.5, the corners of the plane for D3_e2_r3 at I = 1 and 0.01, two points of each 10:1 GSD,
+# the pressure pair at one point per GSD, then the corners of the plane at I = 1 for the 10:1 GSDs
+# and at I = 1e-3 for every GSD (twins for mono and D3_e2_r3; the 10:1 GSDs at strain STRAIN/8).
+# e_n = 0.05 runs at DT_LOW_EN (0.02) and its half: shear-sim refuses DT above the dashpot bound
+# (0.022 at e_n = 0.05, docs/extremes.md, bound 1); one point at DT shows the refusal (exit 2).
+# Tiny systems: box BOX (3) d_max, gap HEIGHT (5) d_max (mono: MONO_BOX (5) x MONO_HEIGHT (8), 229
+# grains, so that the cell does not crystallise; the 10:1 GSDs: 2.1 x 4 d_max, the smallest
 # periodic box); strain STRAIN (2) for I >= 0.01, STRAIN/2 at 1e-3, STRAIN/8 at 1e-4 (output
 # every strain/100); kappa KAPPA (1e3), 1e2 at I = 1e-4 (the soft end the issue allows).
 set -euo pipefail
 TIER=${TIER:-1}
 BOX=${BOX:-3} HEIGHT=${HEIGHT:-5} STRAIN=${STRAIN:-2} KAPPA=${KAPPA:-1e3} DT=${DT:-0.05}
+MONO_BOX=${MONO_BOX:-5} MONO_HEIGHT=${MONO_HEIGHT:-8} DT_LOW_EN=${DT_LOW_EN:-0.02}
 printf 'id\tpoint\ttwin\ttier\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tbox_dmax\theight_dmax\tstrain\toutput_every\tservo_factor\tseed\n'
-# row GSD MU EN I P [KAPPA]: one point at DT and its half-step twin; TWIN=0 skips the twin.
+# row GSD MU EN I P [KAPPA]: one point at DT (DT_LOW_EN at e_n = 0.05; DT_ROW overrides both) and
+# its half-step twin; TWIN=0 skips the twin; SHORT=1 runs strain STRAIN/8.
 row() {
-  local g=$1 mu=$2 en=$3 I=$4 P=$5 k=${6:-} b=$BOX h=$HEIGHT s
-  case $g in *_r1) b=2.1 h=4 ;; esac
-  s=$(awk -v s="$STRAIN" -v I="$I" 'BEGIN {print (I >= 0.01) ? s : (I >= 1e-3) ? s / 2 : s / 8}')
+  local g=$1 mu=$2 en=$3 I=$4 P=$5 k=${6:-} b=$BOX h=$HEIGHT s DT=$DT
+  case $g in *_r1) b=2.1 h=4 ;; mono_*) b=$MONO_BOX h=$MONO_HEIGHT ;; esac
+  [[ $en == 0.05 ]] && DT=$DT_LOW_EN
+  [[ -n ${DT_ROW:-} ]] && DT=$DT_ROW
+  s=$(awk -v s="$STRAIN" -v I="$I" -v sh="${SHORT:-0}" 'BEGIN {print (sh == 1) ? s / 8 : (I >= 0.01) ? s : (I >= 1e-3) ? s / 2 : s / 8}')
   [[ -n $k ]] || k=$(awk -v I="$I" -v k="$KAPPA" 'BEGIN {print (I < 1e-3) ? 1e2 : k}')
-  local pt=$g-mu$mu-en$en-I$I-P$P-k$k oe
+  local pt=$g-mu$mu-en$en-I$I-P$P-k$k${PSFX:-} oe
   oe=$(awk -v s="$s" 'BEGIN {print s / 100}')
   local dts=("$DT") ; [[ ${TWIN:-1} == 1 ]] && dts+=("$(awk -v d="$DT" 'BEGIN {print d / 2}')")
   local tw=0
@@ -49,14 +58,21 @@ for mu in 1e-4 0.1 0.3 0.9 2; do for en in 0.05 0.5 0.99; do
   TWIN=0; [[ ($mu == 1e-4 || $mu == 2) && $en != 0.5 ]] && TWIN=1
   TWIN=$TWIN row mono_0.05 $mu $en 0.1 1000
 done; done
+TWIN=0 DT_ROW=$DT PSFX=-dtmax row mono_0.05 0.3 0.05 0.1 1000   # above the dashpot bound: refused up front
 for I in 1 0.01 1e-3 1e-4; do row mono_0.05 0.3 0.5 $I 1000; done
-TWIN=0 row mono_0.05 0.3 0.5 0.1 50
 TWIN=0 row mono_0.05 0.3 0.5 1 1000 1e2
 TWIN=0 row mono_0.05 0.3 0.5 1 1000 1e4
-# 3.16:1 (D3_e2_r3): corners of the mu_p x e_n plane at I = 1 and 0.01, the pressure pair at 0.01.
+# 3.16:1 (D3_e2_r3): corners of the mu_p x e_n plane at I = 1 and 0.01.
 for I in 1 0.01; do for mu in 1e-4 2; do for en in 0.05 0.99; do row D3_e2_r3 $mu $en $I 1000; done; done; done
-TWIN=0 row D3_e2_r3 0.3 0.5 0.01 1000
-TWIN=0 row D3_e2_r3 0.3 0.5 0.01 50
 # 10:1: uniform D1 and the widest D3 at I = 0.1 and 1 (kappa 1e3; 1e4 at I = 1 for the widest).
 for I in 0.1 1; do TWIN=0 row D1_e1_r1 0.3 0.5 $I 1000; TWIN=0 row D3_e2_r1 0.3 0.5 $I 1000; done
 TWIN=0 row D3_e2_r1 0.3 0.5 1 1000 1e4
+# The pressure pair (50 / 1000 Pa) at one point per GSD.
+TWIN=0 row mono_0.05 0.3 0.5 0.1 50
+TWIN=0 row D3_e2_r3 0.3 0.5 0.01 1000
+TWIN=0 row D3_e2_r3 0.3 0.5 0.01 50
+for g in D1_e1_r1 D3_e2_r1; do TWIN=0 row $g 0.3 0.5 0.1 50; done
+# Corners at I = 1 for the 10:1 GSDs and at I = 1e-3 for every GSD (the expensive end).
+for g in D1_e1_r1 D3_e2_r1; do for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 row $g $mu $en 1 1000; done; done; done
+for g in mono_0.05 D3_e2_r3; do for mu in 1e-4 2; do for en in 0.05 0.99; do row $g $mu $en 1e-3 1000; done; done; done
+for g in D1_e1_r1 D3_e2_r1; do for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 SHORT=1 row $g $mu $en 1e-3 1000; done; done; done

@@ -57,9 +57,15 @@ struct ContactKinematics {
 /// Velocity of the dashpot. Velocity Verlet knows, when it evaluates the force at t + dt, only
 /// the mid-step velocity v(t + dt/2); a dashpot fed with it lags by dt/2, an O(dt) error in the
 /// dissipated energy (0.5% of e_n at e_n = 0.5, 8% at e_n = 0.1, at dt = t_c/50). The dashpot
-/// therefore uses the predicted velocity v(t + dt/2) + (dt/2) (2 F(t) - F(t - dt))/m, with the
-/// force extrapolated linearly to t + dt.
-///
+/// therefore uses the predicted velocity
+///   v_pred = v(t + dt/2) + (dt/2) [(1 + beta) F(t) - beta F(t - dt)] / m,   beta = kDashpotBeta,
+/// second order. beta = 1 (the force extrapolated linearly to t + dt, this code before issue 9)
+/// is the most accurate but unstable for gamma dt > 0.5 (gamma = sum of a grain's c_n / m);
+/// beta = 0 is stable to gamma dt = 1 but misses test 1 of issue 3 (e_n = 0.1 off by 0.61 % at
+/// t_c/50). beta = 1/4 is the smallest round value that keeps e_n within 0.4 % (e_n 0.1 ... 0.99,
+/// equal and 10:1) and is stable to gamma dt = 0.80 (docs/extremes.md, bound 1).
+inline constexpr double kDashpotBeta = 0.25;
+
 /// Sub-step treatment of the dashpot's jump at contact onset and release. The linear
 /// spring-dashpot force jumps from 0 to c_n delta_dot when the overlap crosses zero; velocity
 /// Verlet samples the force once per step, so a full-step sample of that jump makes an O(dt)
@@ -162,6 +168,63 @@ inline double max_dt_fraction(const ContactParams& p) {
   const double xi = damping_ratio(p.en);
   const double omega_ratio = std::sqrt(6.0) * std::max(1.0, std::sqrt(3.5 * p.kt_ratio));
   return 2.0 * std::sqrt(1.0 - xi * xi) / (std::numbers::pi * omega_ratio);
+}
+
+/// Stability of the dashpot's quadrature with the spring: velocity Verlet with the dashpot
+/// velocity above on the scalar oscillator x'' = -w^2 x - gamma v_pred, at w dt and gamma dt
+/// (dimensionless). State (x, v, a(t), a(t - dt)); returns the spectral radius of one step
+/// (< 1 stable, 1 marginal). For pure damping (w = 0) and beta = 1/4 the bound is gamma dt = 0.80
+/// (beta = 1: 0.50; beta = 0: 1.0).
+inline double dashpot_recursion_radius(double w_dt, double gamma_dt) {
+  const double W = w_dt * w_dt, G = gamma_dt, h = 0.5, b = kDashpotBeta;
+  // One step in units of dt: x' = x + v + h a; v_pred = v + (2 + b) h a - b h a_old;
+  // a' = -W x' - G v_pred; v' = v + h a + h a'; a_old' = a.
+  const double ax = -W, av = -W - G, aa = -W * h - G * (2 + b) * h, ao = G * b * h;
+  double M[4][4] = {
+      {1, 1, h, 0}, {h * ax, 1 + h * av, h + h * aa, h * ao}, {ax, av, aa, ao}, {0, 0, 1, 0}};
+  // Spectral radius from the growth of M^(2^k) (repeated squaring, renormalised).
+  double log_norm = 0;
+  int k = 0;
+  for (; k < 30; ++k) {
+    double S[4][4] = {}, mx = 0;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) {
+        for (int q = 0; q < 4; ++q)
+          S[r][c] += M[r][q] * M[q][c];
+        mx = std::max(mx, std::abs(S[r][c]));
+      }
+    if (!(mx > 0))
+      return 0.0;
+    log_norm = 2 * log_norm + std::log(mx);
+    for (auto &row : S)
+      for (double &v : row)
+        v /= mx;
+    std::copy(&S[0][0], &S[0][0] + 16, &M[0][0]);
+  }
+  return std::exp(log_norm / std::ldexp(1.0, k));
+}
+
+/// The same in the convention of max_dt_fraction(): a smallest grain (mass m) caged by 12
+/// contacts acting along one line, stiffness 12 kn and damping 12 c_n (pair mass m/2,
+/// c_n = xi omega0 m each): w^2 = 6 omega0^2, gamma = 12 xi omega0, at dt = frac t_c.
+inline double dashpot_cage_radius(double en, double frac) {
+  const double xi = damping_ratio(en);
+  const double w0dt = std::numbers::pi * frac / std::sqrt(1.0 - xi * xi);
+  return dashpot_recursion_radius(std::sqrt(6.0) * w0dt, 12.0 * xi * w0dt);
+}
+
+/// Largest time step (fraction of the smallest-pair contact time) for which the recursion of
+/// dashpot_cage_radius() is stable (docs/extremes.md, bound 1): 0.0220 at e_n = 0.05,
+/// 0.0284 at 0.1, 0.0853 at 0.5, 0.212 at 0.9, 0.260 at 1 (the 12-contact gamma dt =
+/// 12 pi xi (dt/t_c) / sqrt(1 - xi^2) is then 0.79, 0.79, 0.71, 0.27, 0). Never above the
+/// undamped bound w dt = 2 of the same grain.
+inline double max_dt_fraction_dashpot(const ContactParams &p) {
+  double lo = 0, hi = 0.7; // w dt = 2 (the undamped bound) is at frac = 2 / (sqrt(6) pi) < 0.26
+  for (int it = 0; it < 50; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (dashpot_cage_radius(p.en, mid) <= 1.0 + 1e-7 ? lo : hi) = mid; // 1: marginal (e_n = 1)
+  }
+  return lo;
 }
 
 }  // namespace polyshear::dem

@@ -30,6 +30,14 @@ inline double near_image(double d, double L, double half, bool periodic) {
 }  // namespace
 
 namespace {
+/// Velocity of the dashpot at the force time t + dt, per component (contact_law.h, "Velocity of
+/// the dashpot"): v(t + dt/2) + (dt/2) [(1 + beta) a(t) - beta a(t - dt)], beta = kDashpotBeta,
+/// from the mid-step velocity v_half (m/s), dt/(2m) (s/kg) and the forces of the last two
+/// evaluations (N).
+inline double dashpot_velocity(double v_half, double half_dt_over_m, double f, double f_old) {
+  return v_half + half_dt_over_m * ((1 + kDashpotBeta) * f - kDashpotBeta * f_old);
+}
+
 /// Half kick v += (h/m) f, w += (h/I) t of grains [0, n): element-wise, so it vectorises (restrict
 /// pointers, OpenMP simd) without changing any result.
 inline void half_kick(Particles& p, double h, int nt) {
@@ -278,8 +286,8 @@ template <class Law>
 void System::compute_forces(const Law& law, double packed_vmax1) {
   const std::size_t n = p.size();
   const auto t_start = Clock::now();
-  // Predicted end-of-step velocities for the dashpot (see contact_law.h), from the old forces.
-  // F(t + dt) is extrapolated linearly from F(t) and F(t - dt). (Packed by step_impl's drift loop
+  // Predicted end-of-step velocities for the dashpot (dashpot_velocity, contact_law.h), from the
+  // forces F(t) and F(t - dt). (Packed by step_impl's drift loop
   // when packed_vmax1 >= 0; then packed_vmax1 is the largest |v|_1.)
   pack_.resize(n);
   PackedGrain* const PK = pack_.data();
@@ -290,9 +298,9 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
     const double im = 0.5 * dt * p.inv_mass[i];
     PackedGrain& q = PK[i];
     q.x = p.x[i], q.y = p.y[i], q.z = p.z[i], q.r = p.radius[i];
-    q.vx = p.vx[i] + im * (2 * p.fx[i] - fox_[i]);
-    q.vy = p.vy[i] + im * (2 * p.fy[i] - foy_[i]);
-    q.vz = p.vz[i] + im * (2 * p.fz[i] - foz_[i]);
+    q.vx = dashpot_velocity(p.vx[i], im, p.fx[i], fox_[i]);
+    q.vy = dashpot_velocity(p.vy[i], im, p.fy[i], foy_[i]);
+    q.vz = dashpot_velocity(p.vz[i], im, p.fz[i], foz_[i]);
     fox_[i] = p.fx[i], foy_[i] = p.fy[i], foz_[i] = p.fz[i];
     vmax1 = std::max(vmax1, std::abs(p.vx[i]) + std::abs(p.vy[i]) + std::abs(p.vz[i]));
   }
@@ -652,9 +660,9 @@ void System::step_impl(const Law& law) {
         const double im = 0.5 * step * IM[i];
         PackedGrain& q = PK[i];
         q.x = x, q.y = y, q.z = z, q.r = RA[i];
-        q.vx = VX[i] + im * (2 * FX[i] - OX[i]);
-        q.vy = VY[i] + im * (2 * FY[i] - OY[i]);
-        q.vz = VZ[i] + im * (2 * FZ[i] - OZ[i]);
+        q.vx = dashpot_velocity(VX[i], im, FX[i], OX[i]);
+        q.vy = dashpot_velocity(VY[i], im, FY[i], OY[i]);
+        q.vz = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
         OX[i] = FX[i], OY[i] = FY[i], OZ[i] = FZ[i];
         vm = std::max(vm, std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]));
       }

@@ -40,6 +40,24 @@ double collision_overlap_estimate(const ShearCellConfig& c) {
   return 0.5 * c.rate * *mx * std::sqrt(m_max / kn) / *mn;
 }
 
+double collision_omega(const ShearCellConfig &c) {
+  return collision_overlap_estimate(c) / (0.5 * std::sqrt(std::numbers::pi / 6));
+}
+
+std::vector<std::string> warnings(const ShearCellConfig &c) {
+  std::vector<std::string> w;
+  const double om = collision_omega(c);
+  if (om > kWarnCollisionOmega)
+    w.push_back(
+        "--rate, --kappa/--kn: collision overlap number omega = I_cw kappa^(-1/2) "
+        "(d_max/d_aw)^(3/2) "
+        "(d_max/d_min) = " +
+        num(om) + " exceeds " + num(kWarnCollisionOmega) +
+        ": overlaps beyond 5 % of the smallest diameter are likely (docs/extremes.md, bound 2); "
+        "lower --rate or raise --kappa for accurate results");
+  return w;
+}
+
 void validate(const ShearCellConfig& c) {
   require(c.diameters.size() >= 2, "--diameters: need at least 2 grains (got " +
                                        std::to_string(c.diameters.size()) + ")");
@@ -82,6 +100,17 @@ void validate(const ShearCellConfig& c) {
   require(std::isfinite(c.dt_frac) && c.dt_frac > 0 && c.dt_frac <= fmax,
           "--dt-frac: must be in (0, " + num(fmax) + "] (Verlet stability bound for en = " + num(c.en) +
               ", kt/kn = " + num(c.kt_ratio) + ", see docs/shear-sim.md), got " + num(c.dt_frac));
+  {
+    const double fd = dem::max_dt_fraction_dashpot(cp);
+    require(c.dt_frac <= fd,
+            "--dt-frac, --en: dt-frac = " + num(c.dt_frac) +
+                " exceeds the dashpot stability bound " + num(fd) + " for en = " + num(c.en) +
+                " (a smallest grain damped by 12 contacts, 12-contact gamma dt = " +
+                num(12 * std::numbers::pi * dem::damping_ratio(c.en) * c.dt_frac /
+                    std::sqrt(1 - std::pow(dem::damping_ratio(c.en), 2))) +
+                "; docs/extremes.md, bound 1); lower --dt-frac to at most " + num(fd) +
+                " or raise --en");
+  }
   const double dmax = *mx, dmin = *mn;
   const double skin = std::isnan(c.skin) ? 0.1 * dmin : c.skin;
   require(std::isfinite(skin) && skin > 0 && skin <= dmax, "--skin: must be in (0, d_max], got " + num(skin));
@@ -214,7 +243,7 @@ void ShearCell::build() {
   v_approach_ = std::sqrt(cfg_.pressure / cfg_.density);
   v_max_ = 4 * v_approach_;
   // Compaction time limit: 100 inertial traversals of the initial column.
-  compaction_limit_ = 100 * col / v_approach_ + 1000 * servo_tau_;
+  compaction_limit_ = 100 * col / v_approach_ + 1000 * compaction_tau();
   // Shear schedule in steps.
   const double dgamma = cfg_.rate * sys_.dt;
   steps_per_output_ = std::max<std::int64_t>(1, std::llround(cfg_.output_every / dgamma));
@@ -289,6 +318,17 @@ void ShearCell::place_grains() {
   for (std::size_t k = 0; k < order.size(); ++k) sys_.p.add(X[k], Y[k], Zp[k], 0.5 * cfg_.diameters[k], cfg_.density);
 }
 
+double ShearCell::compaction_mass() const {
+  const double area = sys_.box.lx * sys_.box.ly, h_dense = solid_volume_ / (0.6 * area);
+  // The grains' mass, floored like plate_mass_ (the stiff mode resolved by >= 20 steps per radian).
+  return std::max(grains_mass_, modulus_ * area / h_dense * std::pow(20 * sys_.dt, 2));
+}
+
+double ShearCell::compaction_tau() const {
+  const double area = sys_.box.lx * sys_.box.ly, h_dense = solid_volume_ / (0.6 * area);
+  return std::sqrt(compaction_mass() * h_dense / (modulus_ * area));
+}
+
 double ShearCell::gap() const {
   const double h = sys_.walls[0].h_max;
   return (sys_.walls[1].z_base - 0.5 * h) - (sys_.walls[0].z_base + 0.5 * h);
@@ -317,7 +357,8 @@ void ShearCell::set_plate_velocity() {
   const double sigma = top_wall_stress();
   const double H = gap();
   // Moving average of the plate stress over 10 plate times (compaction criterion; a series).
-  const double a = std::min(1.0, sys_.dt / (10 * servo_tau_));
+  const double a = std::min(
+      1.0, sys_.dt / (10 * (phase_ == Phase::kCompaction ? compaction_tau() : servo_tau_)));
   sigma_ema_ += a * (sigma - sigma_ema_);
   // Approach (docs/shear-sim.md): while the gap is dilute (solid fraction of the gap below 0.45)
   // the plate sweeps the column down at the inertial speed sqrt(P/rho) (twice that below 0.35).
@@ -339,8 +380,9 @@ void ShearCell::set_plate_velocity() {
   //   M dvz/dt = (sigma_top - P) A,
   // integrated with the force of the last evaluation (symplectic Euler). Its time constant
   // sqrt(M H / (E A)) (E = kn/d_aw) is the "servo time" of the attributes.
-  // Compaction uses a plate at least as heavy as the grains (a gentle, well-damped approach).
-  const double M = phase_ == Phase::kCompaction ? std::max(plate_mass_, grains_mass_) : plate_mass_;
+  // Compaction uses the light plate of compaction_mass() (the shear's M ~ 1/rate crushed the
+  // packing at small I); the shear servo's mass takes over, from rest, when the shear starts.
+  const double M = phase_ == Phase::kCompaction ? compaction_mass() : plate_mass_;
   top.vz += sys_.dt * (sigma - P) * A / M;
   if (phase_ == Phase::kShear) {
     // Shear: a dashpot critical against the "soft" stiffness P A / H of a flowing packing,
@@ -421,7 +463,7 @@ bool ShearCell::run(const RunHooks& hooks) {
                        ", plate stress " + num(sigma_ema_) + " Pa");
       // End of compaction: the plate stress within 5% of the target on average, the plate and
       // the grains quiet (rms velocities below 2% of sqrt(P/rho)); or a time limit.
-      if (!approaching_ && sys_.step_count % 64 == 0 && sys_.time >= 10 * servo_tau_) {
+      if (!approaching_ && sys_.step_count % 64 == 0 && sys_.time >= 10 * compaction_tau()) {
         double m = 0, e = 0;
         for (std::size_t i = 0; i < sys_.p.size(); ++i) {
           m += sys_.p.mass[i];

@@ -69,6 +69,20 @@ double collision_overlap_estimate(const ShearCellConfig& c);
 /// whose overlap exceeds half the smaller radius, i.e. 1/4 of the smaller diameter.
 inline constexpr double kMaxCollisionOverlapEstimate = 0.25;
 
+/// Collision overlap number of docs/extremes.md (bound 2), dimensionless:
+///   omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) (d_max/d_min),   I_cw = rate d_aw sqrt(rho/P),
+/// = collision_overlap_estimate() / ((1/2) sqrt(pi/6)). The largest overlap of a run at I = 1 was
+/// 0.2-2.1 omega (measured); the refusal bound kMaxCollisionOverlapEstimate is omega = 0.69.
+double collision_omega(const ShearCellConfig &c);
+
+/// Above this omega, overlaps beyond 5 % of the smallest diameter are likely: a warning, not a
+/// refusal (docs/extremes.md, bound 2).
+inline constexpr double kWarnCollisionOmega = 0.1;
+
+/// Warnings for a valid configuration (one sentence each, naming the flags), for the tool to print
+/// on stderr: the collision overlap number above kWarnCollisionOmega.
+std::vector<std::string> warnings(const ShearCellConfig &c);
+
 /// What the run loop asks of its caller (the tool): all optional.
 struct RunHooks {
   std::function<void(const rw::SeriesRow&)> on_row;       ///< a new output row
@@ -107,6 +121,12 @@ class ShearCell {
   /// Steps taken (all phases) and steps in this process.
   std::int64_t steps_total() const { return sys_.step_count; }
   double servo_tau() const { return servo_tau_; }
+  /// Mass of the top plate during compaction (kg): the grains' total mass, floored so that the
+  /// stiff mode of the plate on the packing has >= 20 steps per radian (docs/shear-sim.md,
+  /// "Compaction"). The shear servo's plate_mass (~ 1/rate) takes over when the shear starts.
+  double compaction_mass() const;
+  /// Plate time of the compaction plate, sqrt(M_c H_dense / (E A)) (s).
+  double compaction_tau() const;
   /// Fraction of the shear schedule done, in [0, 1] (0 during compaction).
   double shear_fraction() const {
     return total_shear_steps_ > 0 ? double(shear_steps_) / double(total_shear_steps_) : 0.0;
