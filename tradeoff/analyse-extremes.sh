@@ -15,7 +15,8 @@
 #   z_dt          largest |difference| over those four between DT and DT/2, in combined errors;
 #   z_P           the same against the point at the other pressure (50 vs 1000 Pa), if run.
 # pass = exit 0 and max_overlap <= OV_TOL (0.05) and |energy_res| <= E_TOL (0.02) and z_dt, z_P
-# <= Z_TOL (3) where present. A failed check is named in the column `fails`. RUNS_OUT=FILE also
+# <= Z_TOL (3) where present. A failed check is named in the column `fails`. A run that shear-sim
+# refused up front (exit 2, a violated bound; its .err names it) gets pass = refused. RUNS_OUT=FILE also
 # writes the per-run table (the half-step twins included) to FILE.
 set -euo pipefail
 design=$1 runs=$2 bin=${3:-build/bin}
@@ -61,6 +62,7 @@ awk -F'\t' -v OFS='\t' -v ov="$OV_TOL" -v et="$E_TOL" -v zt="$Z_TOL" '
       zd = (p in tw) ? z(a, tw[p]) : "nan"
       other = p; if (p ~ /-P1000-/) sub(/-P1000-/, "-P50-", other); else sub(/-P50-/, "-P1000-", other)
       zp = (other in main) ? z(a, main[other]) : "nan"
+      if (V[a, "exit"] == 2) { print R[a], "nan", "nan", "refused", "refused-up-front"; continue }
       f = ""
       if (V[a, "exit"] != 0) f = f "exit" V[a, "exit"] ","
       if (p in tw && V[tw[p], "exit"] != 0) f = f "half-dt-exit" V[tw[p], "exit"] ","

@@ -12,7 +12,8 @@
 # I = 0.1 (half-step twins at its corners), the I range 1e-4 ... 1 for mono at mu_p = 0.3,
 # e_n = 0.5, the corners of the plane for D3_e2_r3 at I = 1 and 0.01, two points of each 10:1 GSD,
 # the pressure pair at one point per GSD, then the corners of the plane at I = 1 for the 10:1 GSDs
-# and at I = 1e-3 for every GSD (twins for mono and D3_e2_r3; the 10:1 GSDs at strain STRAIN/8).
+# and at I = 1e-3 for every GSD (mono with twins at strain STRAIN/2; D1_e1_r1, D3_e2_r3 with
+# twins, D3_e2_r1 at strain STRAIN/8, the 10:1 GSDs without twins).
 # e_n = 0.05 runs at DT_LOW_EN (0.02) and its half: shear-sim refuses DT above the dashpot bound
 # (0.022 at e_n = 0.05, docs/extremes.md, bound 1); one point at DT shows the refusal (exit 2).
 # Tiny systems: box BOX (3) d_max, gap HEIGHT (5) d_max (mono: MONO_BOX (5) x MONO_HEIGHT (8), 229
@@ -74,5 +75,7 @@ TWIN=0 row D3_e2_r3 0.3 0.5 0.01 50
 for g in D1_e1_r1 D3_e2_r1; do TWIN=0 row $g 0.3 0.5 0.1 50; done
 # Corners at I = 1 for the 10:1 GSDs and at I = 1e-3 for every GSD (the expensive end).
 for g in D1_e1_r1 D3_e2_r1; do for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 row $g $mu $en 1 1000; done; done; done
-for g in mono_0.05 D3_e2_r3; do for mu in 1e-4 2; do for en in 0.05 0.99; do row $g $mu $en 1e-3 1000; done; done; done
-for g in D1_e1_r1 D3_e2_r1; do for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 SHORT=1 row $g $mu $en 1e-3 1000; done; done; done
+for mu in 1e-4 2; do for en in 0.05 0.99; do row mono_0.05 $mu $en 1e-3 1000; done; done
+for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 SHORT=1 row D1_e1_r1 $mu $en 1e-3 1000; done; done
+for mu in 1e-4 2; do for en in 0.99 0.05; do SHORT=1 row D3_e2_r3 $mu $en 1e-3 1000; done; done
+for mu in 1e-4 2; do for en in 0.99 0.05; do TWIN=0 SHORT=1 row D3_e2_r1 $mu $en 1e-3 1000; done; done

@@ -12,4 +12,4 @@ awk -F'\t' 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i
       ($c["phi_s"] == "nan" ? "-" : sprintf("%.3f ± %.3f", $c["phi_s"], $c["phi_s_err"])),
       ($c["mu_eff"] == "nan" ? "-" : sprintf("%.3f ± %.3f", $c["mu_eff"], $c["mu_eff_err"])),
       ($c["Z_c"] == "nan" ? "-" : sprintf("%.2f ± %.2f", $c["Z_c"], $c["Z_c_err"])),
-      f($c["z_dt"], "%.2g"), f($c["z_P"], "%.2g"), ($c["pass"] == 1 ? "pass" : "FAIL"), $c["fails"] }' "$1"
+      f($c["z_dt"], "%.2g"), f($c["z_P"], "%.2g"), ($c["pass"] == 1 ? "pass" : $c["pass"] == "refused" ? "refused" : "FAIL"), $c["fails"] }' "$1"
