@@ -26,7 +26,7 @@ BOX=${BOX:-3} HEIGHT=${HEIGHT:-5} STRAIN=${STRAIN:-2} KAPPA=${KAPPA:-1e3} DT=${D
 MONO_BOX=${MONO_BOX:-5} MONO_HEIGHT=${MONO_HEIGHT:-8} DT_LOW_EN=${DT_LOW_EN:-0.02}
 printf 'id\tpoint\ttwin\ttier\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tbox_dmax\theight_dmax\tstrain\toutput_every\tservo_factor\tseed\n'
 # row GSD MU EN I P [KAPPA]: one point at DT (DT_LOW_EN at e_n = 0.05; DT_ROW overrides both) and
-# its half-step twin; TWIN=0 skips the twin; SHORT=1 runs strain STRAIN/8.
+# its half-step twin; TWIN=0 skips the twin, TWIN_ONLY=1 the point; SHORT=1 runs strain STRAIN/8.
 row() {
   local g=$1 mu=$2 en=$3 I=$4 P=$5 k=${6:-} b=$BOX h=$HEIGHT s DT=$DT
   case $g in *_r1) b=2.1 h=4 ;; mono_*) b=$MONO_BOX h=$MONO_HEIGHT ;; esac
@@ -39,6 +39,7 @@ row() {
   local dts=("$DT") ; [[ ${TWIN:-1} == 1 ]] && dts+=("$(awk -v d="$DT" 'BEGIN {print d / 2}')")
   local tw=0
   for dt in "${dts[@]}"; do
+    [[ ${TWIN_ONLY:-0} == 1 && $tw == 0 ]] && { tw=1; continue; }
     printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t1\t7\n' "$pt-dt$dt" "$pt" "$tw" "${T:-1}" \
       "$g" "$mu" "$en" "$P" "$I" "$k" "$dt" "$b" "$h" "$s" "$oe"
     tw=1
@@ -76,6 +77,7 @@ for g in D1_e1_r1 D3_e2_r1; do TWIN=0 row $g 0.3 0.5 0.1 50; done
 # Corners at I = 1 for the 10:1 GSDs and at I = 1e-3 for every GSD (the expensive end).
 for g in D1_e1_r1 D3_e2_r1; do for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 row $g $mu $en 1 1000; done; done; done
 for mu in 1e-4 2; do for en in 0.05 0.99; do row mono_0.05 $mu $en 1e-3 1000; done; done
+for mu in 1e-4 2; do for en in 0.99 0.05; do TWIN=0 SHORT=1 row D3_e2_r3 $mu $en 1e-3 1000; done; done
 for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 SHORT=1 row D1_e1_r1 $mu $en 1e-3 1000; done; done
-for mu in 1e-4 2; do for en in 0.99 0.05; do SHORT=1 row D3_e2_r3 $mu $en 1e-3 1000; done; done
+for mu in 1e-4 2; do for en in 0.99 0.05; do TWIN_ONLY=1 SHORT=1 row D3_e2_r3 $mu $en 1e-3 1000; done; done
 for mu in 1e-4 2; do for en in 0.99 0.05; do TWIN=0 SHORT=1 row D3_e2_r1 $mu $en 1e-3 1000; done; done
