@@ -65,9 +65,51 @@ double rms_error(double dt_frac, double en) {
   return std::sqrt(sum / nphase);
 }
 
+// Restitution of a head-on collision of spheres of radii r and ratio r, e_n at dt = dt_frac t_c
+// (relative velocity after / before, measured once the pair has separated).
+double restitution(double dt_frac, double en, double ratio) {
+  const double r1 = 0.002, r2 = ratio * r1, v0 = 0.05;
+  System s;
+  const double L = 20 * (r1 + r2);
+  s.box = Box{L, L, L, false};
+  s.params = ContactParams{1e5, en, 2.0 / 7.0, 0.3};
+  const double m1 = kRho * 4.0 / 3.0 * std::numbers::pi * r1 * r1 * r1,
+               m2 = m1 * ratio * ratio * ratio;
+  s.dt = dt_frac * contact_time(s.params.kn, m1 * m2 / (m1 + m2), en);
+  s.skin = 0.1 * r1;
+  s.p.add(L / 2, L / 2, L / 2, r1, kRho);
+  s.p.add(L / 2 + r1 + r2 + 0.3 * r1, L / 2, L / 2, r2, kRho);
+  s.p.vx[0] = v0 * m2 / (m1 + m2);
+  s.p.vx[1] = -v0 * m1 / (m1 + m2);
+  s.initialise();
+  bool touched = false;
+  for (int k = 0; k < 1000000; ++k) {
+    s.step();
+    const bool c = s.p.x[1] - s.p.x[0] < r1 + r2;
+    touched = touched || c;
+    if (touched && !c)
+      break;
+  }
+  for (int k = 0; k < 5; ++k)
+    s.step();
+  return (s.p.vx[1] - s.p.vx[0]) / v0;
+}
+
 } // namespace
 
 TEST_SUITE("unit/tradeoff") {
+  // The restitution error against dt of docs/extremes.md (bound 1, "Restitution error"), a
+  // measurement (skipped in the suite); the columns for other beta come from the same case run with
+  // dem::kDashpotBeta edited:
+  //   build/bin/polyshear_tests -tc="*restitution error against dt*" --no-skip -s
+  TEST_CASE("restitution error against dt (measurement)" * doctest::skip()) {
+    for (double ratio : {1.0, 10.0})
+      for (double en : {0.05, 0.1, 0.5, 0.9, 0.99})
+        for (double f : {0.005, 0.01, 0.02, 0.05, 0.1})
+          MESSAGE("beta ", kDashpotBeta, " ratio ", ratio, " e_n ", en, " dt/t_c ", f,
+                  ": relative error of e_n ", restitution(f, en, ratio) / en - 1);
+  }
+
   TEST_CASE("time-step convergence: the collision error falls like dt^2 (second order)") {
     for (double en : {0.5, 0.9}) {
       CAPTURE(en);
