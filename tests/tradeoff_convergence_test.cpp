@@ -65,9 +65,51 @@ double rms_error(double dt_frac, double en) {
   return std::sqrt(sum / nphase);
 }
 
+// Restitution of a head-on collision of spheres of radii r and ratio r, e_n at dt = dt_frac t_c
+// (relative velocity after / before, measured once the pair has separated).
+double restitution(double dt_frac, double en, double ratio) {
+  const double r1 = 0.002, r2 = ratio * r1, v0 = 0.05;
+  System s;
+  const double L = 20 * (r1 + r2);
+  s.box = Box{L, L, L, false};
+  s.params = ContactParams{1e5, en, 2.0 / 7.0, 0.3};
+  const double m1 = kRho * 4.0 / 3.0 * std::numbers::pi * r1 * r1 * r1,
+               m2 = m1 * ratio * ratio * ratio;
+  s.dt = dt_frac * contact_time(s.params.kn, m1 * m2 / (m1 + m2), en);
+  s.skin = 0.1 * r1;
+  s.p.add(L / 2, L / 2, L / 2, r1, kRho);
+  s.p.add(L / 2 + r1 + r2 + 0.3 * r1, L / 2, L / 2, r2, kRho);
+  s.p.vx[0] = v0 * m2 / (m1 + m2);
+  s.p.vx[1] = -v0 * m1 / (m1 + m2);
+  s.initialise();
+  bool touched = false;
+  for (int k = 0; k < 1000000; ++k) {
+    s.step();
+    const bool c = s.p.x[1] - s.p.x[0] < r1 + r2;
+    touched = touched || c;
+    if (touched && !c)
+      break;
+  }
+  for (int k = 0; k < 5; ++k)
+    s.step();
+  return (s.p.vx[1] - s.p.vx[0]) / v0;
+}
+
 } // namespace
 
 TEST_SUITE("unit/tradeoff") {
+  // The restitution error against dt of docs/extremes.md (bound 1, "Restitution error"), a
+  // measurement (skipped in the suite); the columns for other beta come from the same case run with
+  // dem::kDashpotBeta edited:
+  //   build/bin/polyshear_tests -tc="*restitution error against dt*" --no-skip -s
+  TEST_CASE("restitution error against dt (measurement)" * doctest::skip()) {
+    for (double ratio : {1.0, 10.0})
+      for (double en : {0.05, 0.1, 0.5, 0.9, 0.99})
+        for (double f : {0.005, 0.01, 0.02, 0.05, 0.1})
+          MESSAGE("beta ", kDashpotBeta, " ratio ", ratio, " e_n ", en, " dt/t_c ", f,
+                  ": relative error of e_n ", restitution(f, en, ratio) / en - 1);
+  }
+
   TEST_CASE("time-step convergence: the collision error falls like dt^2 (second order)") {
     for (double en : {0.5, 0.9}) {
       CAPTURE(en);
@@ -76,17 +118,19 @@ TEST_SUITE("unit/tradeoff") {
         err.push_back(rms_error(f, en));
       for (std::size_t k = 0; k < fr.size(); ++k)
         MESSAGE("dt/tc ", fr[k], ": rms gap error / (v0 tc) ", err[k]);
-      // least-squares slope of log(err) against log(dt)
+      // least-squares slope of log(err) against log(dt), over dt <= t_c/25 (the asymptotic range:
+      // at e_n = 0.9 the error at t_c/12.5 is 40 times that at t_c/25, a pre-asymptotic jump)
       double sx = 0, sy = 0, sxx = 0, sxy = 0;
-      const double n = double(fr.size());
-      for (std::size_t k = 0; k < fr.size(); ++k) {
+      const double n = double(fr.size() - 1);
+      for (std::size_t k = 1; k < fr.size(); ++k) {
         const double x = std::log(fr[k]), y = std::log(err[k]);
         sx += x, sy += y, sxx += x * x, sxy += x * y;
       }
       const double order = (n * sxy - sx * sy) / (n * sxx - sx * sx);
       MESSAGE("observed order ", order);
       // second order expected (velocity Verlet; the dashpot's predicted velocity and onset weight
-      // are built to keep it); measured 1.93 (e_n = 0.5) and 2.14 (e_n = 0.9)
+      // are built to keep it); measured 2.01 (e_n = 0.5) and 2.14 (e_n = 0.9) with beta = 1/4
+      // (contact_law.h; 1.93 and 2.14 over all five steps with the former beta = 1)
       CHECK(order > 1.7);
       CHECK(order < 2.3);
       // and the error at the default dt = t_c/50 is small against the gap scale v0 t_c
