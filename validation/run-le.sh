@@ -9,6 +9,7 @@
 #   cell12-I0.03     the sawtooth cell 12 d x 12 d (2025 grains), I = 0.03, kappa = 1e3, strain 3
 #   cell8-base, cell8-teeth2d, cell8-noslip   the 8 d x 8 d cell (900 grains) at I = 0.03: default,
 #                    teeth 2 d long and high, without slip compensation; teeth 2 d at I = 0.1 (strain 4)
+#   cell8-strain8, cellpoly, lepoly   the mechanism: mono cell to strain 8; 10 % polydisperse cell and box
 # and writes OUT_DIR/summary-le.tsv: means over strain 4-8 (cell: second half), mu = ratio of
 # the mean contact stresses -sigma_xz/sigma_zz (as LAMMPS; the cell: of its bulk slab), its
 # standard error from 4 blocks,
@@ -38,8 +39,14 @@ run cell8-teeth2d --diameters "$(gen 900)" $C8 --tooth-height 0.04 --tooth-lengt
 run cell8-noslip --diameters "$(gen 900)" $C8 --no-slip-compensation
 run cell8-teeth2d-I0.1 --diameters "$(gen 900)" --pressure 1000 --rate 3.16227766 --mu 0.3 --en 0.5 --kappa 1e3 \
   --strain 4 --output-every 0.02 --lx 0.16 --ly 0.16 --tooth-height 0.04 --tooth-length 0.04
+# The mechanism (docs/validation.md): the monodisperse 8 d cell at strain 8 crystallises; a 10 %
+# polydisperse mix (D1, eta 1, [1.8, 2.2] cm) in the same cell and in the periodic box at 1 kPa.
+run cell8-strain8 --diameters "$(gen 900)" ${C8/--strain 3/--strain 8}
+pgen() { local f="$OUT/diam-poly-$1.tsv"; [ -s "$f" ] || "$BIN/gsd-gen" --dist D1 --eta 1 --dmin 0.018 --dmax 0.022 -n "$1" --seed 1 -o "$f"; echo "$f"; }
+run cellpoly --diameters "$(pgen 900)" ${C8/--strain 3/--strain 8}
+run lepoly $LE --diameters "$(pgen 1000)" --phi 0.59 --pressure 1000 --rate 0.9486832981
 printf 'case\tI\tmu\tmu_err\tphi\tp_zz\trows\n' >"$OUT/summary-le.tsv"
-for f in "$OUT"/le-*.tsv "$OUT"/lep-*.tsv "$OUT"/le540-*.tsv "$OUT"/cell12-*.tsv "$OUT"/cell8-*.tsv; do
+for f in "$OUT"/le-*.tsv "$OUT"/lep-*.tsv "$OUT"/le540-*.tsv "$OUT"/lepoly.tsv "$OUT"/cell12-*.tsv "$OUT"/cell8-*.tsv "$OUT"/cellpoly.tsv; do
   [ -s "$f" ] || continue
   awk -F'\t' -v name="$(basename "$f" .tsv)" -v d=0.02 -v rho=2500 '
     /^# rate: / { g = $0; sub(/^# rate: /, "", g) }
