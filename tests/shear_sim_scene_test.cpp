@@ -1,6 +1,7 @@
 // Shear-cell scene (issue 3, test 6): a short steady shear run of a few hundred grains. The
 // time-averaged bulk normal stress equals the target pressure, the time-averaged velocity
 // profile is linear with the imposed rate, and the plate loads balance the bulk stresses.
+#include <algorithm>
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -272,11 +273,20 @@ TEST_SUITE("unit/shear-sim") {
     m.pressure = 1000, m.kappa = 100, m.strain = 1;
     m.rate = 0.9 * std::sqrt(m.pressure / m.density) / 0.02; // omega = 0.09: no warning
     CHECK(collision_omega(m) == approx_rel(0.09).epsilon(1e-12));
-    CHECK(warnings(m).empty());
+    const auto count = [](const std::vector<std::string>& ws, const char* what) {
+      return std::count_if(ws.begin(), ws.end(), [&](const std::string& x) { return x.find(what) != std::string::npos; });
+    };
+    CHECK(count(warnings(m), "omega") == 0);
     m.rate *= 2; // omega = 0.18
-    REQUIRE(warnings(m).size() == 1);
-    CHECK(warnings(m)[0].find("omega") != std::string::npos);
+    CHECK(count(warnings(m), "omega") == 1);
     CHECK_NOTHROW(validate(m)); // a warning, not a refusal (E = 0.065 < 0.25)
+    // Equal spheres crystallise in the cell (docs/validation.md): warned; a 10 % spread is not.
+    CHECK(count(warnings(m), "crystallise") == 1);
+    for (std::size_t k = 0; k < m.diameters.size(); ++k) m.diameters[k] = 0.018 + 0.004 * double(k) / 9.0;
+    m.rate /= 4;
+    CHECK(warnings(m).empty()); // d_max/d_min = 1.22, omega about 0.06
+    m.diameters.back() = 0.0215; // d_max/d_min = 1.19
+    CHECK(count(warnings(m), "crystallise") == 1);
   }
 
   TEST_CASE("--no-slip-compensation: the plate moves at exactly rate H(t)") {

@@ -56,6 +56,15 @@ std::vector<std::string> warnings(const ShearCellConfig &c) {
         num(om) + " exceeds " + num(kWarnCollisionOmega) +
         ": overlaps beyond 5 % of the smallest diameter are likely (docs/extremes.md, bound 2); "
         "lower --rate or raise --kappa for accurate results");
+  if (!c.diameters.empty()) {
+    const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
+    if (*mx / *mn < kWarnNearMonodisperse)
+      w.push_back("--diameters: d_max/d_min = " + num(*mx / *mn) + " < " + num(kWarnNearMonodisperse) +
+                  ": equal spheres crystallise in the sawtooth cell under shear (within a few strains at "
+                  "I = 0.03: phi_s 0.593 -> 0.630, mu_eff ~10 % below the bulk rheology; docs/validation.md); "
+                  "for monodisperse rheology use --scene le, or a size spread of >= 10 % (d_max/d_min >= 1.22 "
+                  "did not order)");
+  }
   return w;
 }
 

@@ -79,8 +79,13 @@ double collision_omega(const ShearCellConfig &c);
 /// refusal (docs/extremes.md, bound 2).
 inline constexpr double kWarnCollisionOmega = 0.1;
 
+/// d_max/d_min below which the cell warns that equal spheres crystallise under shear (measured:
+/// 1.0 orders within a few strains at I = 0.03, 1.22 does not; docs/validation.md).
+inline constexpr double kWarnNearMonodisperse = 1.2;
+
 /// Warnings for a valid configuration (one sentence each, naming the flags), for the tool to print
-/// on stderr: the collision overlap number above kWarnCollisionOmega.
+/// on stderr: the collision overlap number above kWarnCollisionOmega; a near-monodisperse GSD
+/// (d_max/d_min < kWarnNearMonodisperse), which crystallises in the cell.
 std::vector<std::string> warnings(const ShearCellConfig &c);
 
 /// What the run loop asks of its caller (the tool): all optional.
