@@ -12,6 +12,7 @@
 #include "polyshear/dem/serialize.h"
 #include "polyshear/gsd/stats.h"
 #include "polyshear/scene/checkpoint_io.h"
+#include "polyshear/scene/grain_sizes.h"
 #include "polyshear/io/tsv.h"
 
 namespace polyshear::scene {
@@ -22,14 +23,6 @@ std::string num(double x) { return io::format_number(x); }
 
 void require(bool ok, const std::string& msg) {
   if (!ok) throw UsageError(msg);
-}
-
-double volume_of(double d) { return std::numbers::pi / 6 * d * d * d; }
-
-double solid_volume(const std::vector<double>& d) {
-  double v = 0;
-  for (double x : d) v += volume_of(x);
-  return v;
 }
 
 /// Cube side (m) holding the grains at solid fraction phi.
@@ -58,9 +51,7 @@ void validate(const LeBoxConfig& c) {
   s.dt_frac = c.dt_frac, s.rate = c.rate, s.strain = c.strain, s.steps = c.steps;
   s.output_every = c.output_every, s.skin = c.skin, s.phi_init = c.phi_init;
   if (!c.diameters.empty() && std::isfinite(c.kn) && c.kn > 0) {
-    double sv = 0, sdv = 0;
-    for (double x : c.diameters) sv += volume_of(x), sdv += x * volume_of(x);
-    s.pressure = c.kn / (1e3 * (sdv / sv));
+    s.pressure = c.kn / (1e3 * volume_weighted_diameter(c.diameters));
   }
   validate(s);
   const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
@@ -164,9 +155,7 @@ void LeBox::build() {
   const auto& d = cfg_.diameters;
   const auto [mn, mx] = std::minmax_element(d.begin(), d.end());
   d_min_ = *mn, d_max_ = *mx;
-  double sv = 0, sdv = 0;
-  for (double x : d) sv += volume_of(x), sdv += x * volume_of(x);
-  d_aw_ = sdv / sv;
+  d_aw_ = volume_weighted_diameter(d);
   sys_.params = dem::ContactParams{cfg_.kn, cfg_.en, cfg_.kt_ratio, cfg_.mu};
   const double m_min = cfg_.density * volume_of(d_min_);
   tc_min_ = dem::contact_time(cfg_.kn, 0.5 * m_min, cfg_.en);

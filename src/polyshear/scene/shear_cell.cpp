@@ -13,6 +13,7 @@
 #include "polyshear/dem/serialize.h"
 #include "polyshear/gsd/stats.h"
 #include "polyshear/scene/checkpoint_io.h"
+#include "polyshear/scene/grain_sizes.h"
 #include "polyshear/io/tsv.h"
 
 namespace polyshear::scene {
@@ -25,17 +26,13 @@ void require(bool ok, const std::string& msg) {
   if (!ok) throw UsageError(msg);
 }
 
-double volume_of(double d) { return std::numbers::pi / 6 * d * d * d; }
-
 }  // namespace
 
 double collision_overlap_estimate(const ShearCellConfig& c) {
   const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
   double kn = c.kn;
   if (!std::isfinite(kn)) {
-    double sv = 0, sdv = 0;
-    for (double x : c.diameters) sv += volume_of(x), sdv += x * volume_of(x);
-    kn = (std::isfinite(c.kappa) ? c.kappa : 1e4) * c.pressure * (sdv / sv);
+    kn = (std::isfinite(c.kappa) ? c.kappa : 1e4) * c.pressure * volume_weighted_diameter(c.diameters);
   }
   const double m_max = c.density * volume_of(*mx);
   return 0.5 * c.rate * *mx * std::sqrt(m_max / kn) / *mn;
@@ -91,9 +88,7 @@ void validate(const ShearCellConfig& c) {
   if (!std::isnan(c.kappa))
     require(std::isfinite(c.kappa) && c.kappa >= 10 && c.kappa <= 1e9, "--kappa: must be in [10, 1e9], got " + num(c.kappa));
   if (std::isfinite(c.kn) && c.kn > 0) {
-    double sv = 0, sdv = 0;
-    for (double x : c.diameters) sv += volume_of(x), sdv += x * volume_of(x);
-    const double kappa = c.kn / (c.pressure * (sdv / sv));
+    const double kappa = c.kn / (c.pressure * volume_weighted_diameter(c.diameters));
     require(kappa >= 10 && kappa <= 1e9, "--kn: implies kappa = kn/(pressure d_aw) = " + num(kappa) +
                                              "; valid range [10, 1e9] (softer grains overlap by more than d/10)");
   }
@@ -201,9 +196,7 @@ void ShearCell::build() {
   const auto& d = cfg_.diameters;
   const auto [mn, mx] = std::minmax_element(d.begin(), d.end());
   d_min_ = *mn, d_max_ = *mx;
-  double sv = 0, sdv = 0;
-  for (double x : d) sv += volume_of(x), sdv += x * volume_of(x);
-  d_aw_ = sdv / sv;
+  d_aw_ = volume_weighted_diameter(d);
   if (std::isnan(cfg_.kappa) && std::isnan(cfg_.kn)) cfg_.kappa = 1e4;
   const double kn = std::isnan(cfg_.kn) ? cfg_.kappa * cfg_.pressure * d_aw_ : cfg_.kn;
   sys_.params = dem::ContactParams{kn, cfg_.en, cfg_.kt_ratio, cfg_.mu};
@@ -220,8 +213,7 @@ void ShearCell::build() {
   const double tl = cfg_.lx / n_teeth_;
   sys_.box = dem::Box{cfg_.lx, cfg_.ly, 1.0, false};
   // Column height for the dilute start.
-  double vs = 0;
-  for (double x : d) vs += volume_of(x);
+  const double vs = solid_volume(d);
   const double h = cfg_.tooth_height;
   const double col = vs / (cfg_.phi_init * cfg_.lx * cfg_.ly) + d_max_;
   sys_.walls.clear();
