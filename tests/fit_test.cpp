@@ -83,6 +83,27 @@ TEST_SUITE("unit/fit") {
     CHECK(std::fabs(var - 1) < 5 * std::sqrt(2.0 / n));           // 5 sigma
   }
 
+  TEST_CASE("robust SD: the SD of a normal sample, unmoved by a few wild resamples") {
+    Rng rng(11);
+    Gauss z(rng);
+    const int n = 200000;
+    std::vector<double> x(n);
+    for (double& v : x) v = 3.0 + 0.5 * z();
+    // Asymptotic SD of half the 15.87-84.13 % percentile distance of N(0, s^2): s sqrt(0.925/n).
+    const double se = 0.5 * std::sqrt(0.925 / n);
+    CHECK(std::fabs(robust_sd(x) - 0.5) < 5 * se);
+    // 1 % of the resamples far out (an ill-conditioned fit): the plain SD grows 100-fold, the
+    // robust SD by the shift of the percentiles, about 1 % of a normal quantile.
+    for (int i = 0; i < n / 100; ++i) x[static_cast<std::size_t>(i) * 100] = 3.0 + 1e4;
+    double m = 0, ss = 0;
+    for (double v : x) m += v;
+    m /= n;
+    for (double v : x) ss += (v - m) * (v - m);
+    CHECK(std::sqrt(ss / (n - 1)) > 100 * 0.5);
+    CHECK(std::fabs(robust_sd(x) / 0.5 - 1) < 0.05);
+    CHECK(std::isnan(robust_sd({1.0})));
+  }
+
   TEST_CASE("exact data: every model constant recovered to 1e-6 relative") {
     for (bool free : {false, true}) {
       CAPTURE(free);

@@ -7,7 +7,12 @@
 #   2-core machine: mu(I) at 4 I, mono extremes at I = 1 and 0.01 (all mu_p x e_n) and 1e-3
 #   (e_n = 0.1), the 10:1 mix at I = 1 with e_n = 0.1); PROFILE=full: the issue's full matrix
 #   (I down to 1e-3 for the 10:1 mix, both e_n, larger systems, longer strains: many core-hours;
-#   not run); PROFILE=smoke: a check of the script (about 10 minutes, two D3 compactions).
+#   not run); PROFILE=smoke: a check of the script (about 10 minutes, two D3 compactions);
+#   PROFILE=steady: the issue's stability matrix sheared to steady state (mu_p {1e-4, 0.9} x
+#   e_n {0.1, 0.99} x {mono 200 grains, 10:1 D3 1500 grains} x I {1e-3, 1}: strain 10 at I = 1,
+#   2 at I = 1e-3; kappa 1e4 at I = 1, 1e3 at I = 1e-3; about 2-3 CPU-hours, most of it the four
+#   10:1 runs at I = 1e-3). Its summary adds steady-extract's verdict (steady, plateau start,
+#   n_eff) for every run.
 #
 # 1. Numerical stability at the extremes: mu_p in {1e-4, 0.9} x e_n in {0.1, 0.99} x size ratio
 #    {1 (mono, 2 cm), 10 (D3, eta = 2, [1, 10] cm)} x inertial number I (IS_MONO, IS_D3). Each run
@@ -52,12 +57,18 @@ case $PROFILE in
     strain_of() {  # extremes: strain 1, 3 at I = 1 (long dilatancy transient); mu(I): 4, 3 at I < 0.05, 2 at I < 0.02
       awk -v I="$1" -v kind="$2" 'BEGIN { if (kind == "ext") s = (I >= 0.5) ? 3.0 : 1.0;
                                            else s = (I < 0.02) ? 2.0 : (I < 0.05) ? 3.0 : 4.0; print s }'; } ;;
+  steady)
+    N_EXT=200; N_D3=1500; D3_BOX="--lx 0.22 --ly 0.22 --margin 0.05"
+    N_MU=900; MU_BOX="--lx 0.16 --ly 0.16"
+    IS_MONO="1 1e-3"; IS_MONO_E01=""; IS_D3="1 1e-3"; ENS_D3="0.1 0.99"; IS_MU=""
+    KAPPA_D3_LOW=${KAPPA_D3_LOW:-1e3}
+    strain_of() { awk -v I="$1" 'BEGIN { print (I >= 0.5) ? 10.0 : 2.0 }'; } ;;
   full)
     N_EXT=2000; N_D3=16000; D3_BOX=""
     N_MU=4000; MU_BOX="--lx 0.3 --ly 0.3"
     IS_MONO="1e-3 1"; IS_MONO_E01=""; IS_D3="1e-3 1"; ENS_D3="0.1 0.99"; IS_MU="1e-3 3e-3 1e-2 3e-2 0.1 0.3"
     strain_of() { echo 6.0; } ;;
-  *) echo "run-validation.sh: error: PROFILE must be smoke, budget or full, got '$PROFILE'" >&2; exit 2 ;;
+  *) echo "run-validation.sh: error: PROFILE must be smoke, budget, steady or full, got '$PROFILE'" >&2; exit 2 ;;
 esac
 KAPPA_MONO_SET=${KAPPA_MONO:-}
 MUS=${MUS:-"1e-4 0.9"}; ENS=${ENS:-"0.1 0.99"}; ENS_D3=${ENS_OVERRIDE_D3:-${ENS_D3}}
@@ -68,6 +79,9 @@ KAPPA_MONO=${KAPPA_MONO:-1e3}
 # (docs/validation.md); KAPPA_MONO, when set, applies to every mono run.
 kappa_ext_mono() { if [ -n "${KAPPA_MONO_SET:-}" ]; then echo "$KAPPA_MONO"; else awk -v I="$1" 'BEGIN { print (I >= 0.5) ? "1e4" : "1e3" }'; fi; }
 KAPPA_D3=${KAPPA_D3:-1e4}
+# The 10:1 mix: KAPPA_D3 (1e4), or KAPPA_D3_LOW below I = 0.5 when the profile sets it (steady:
+# 1e3, the quick sweep's stiffness; the collision overlap is tiny at I = 1e-3).
+kappa_ext_d3() { if [ -n "${KAPPA_D3_LOW:-}" ]; then awk -v I="$1" -v hi="$KAPPA_D3" -v lo="$KAPPA_D3_LOW" 'BEGIN { print (I >= 0.5) ? hi : lo }'; else echo "$KAPPA_D3"; fi; }
 
 gen() {  # gen NAME N -> diameters file
   local f="$OUT/diam-$1-$2.tsv"
@@ -148,7 +162,7 @@ case " $CASES " in *" ext "*)
   for I in $IS_D3; do
     case " $SIZES " in *" d3 "*)
       for mu in $MUS; do for en in $ENS_D3; do
-        run_case "ext-d3-I$I-mu$mu-en$en" "$(gen d3 $N_D3)" "$I" "$mu" "$en" $KAPPA_D3 "$(strain_of "$I" ext)" "$D3_BOX"
+        run_case "ext-d3-I$I-mu$mu-en$en" "$(gen d3 $N_D3)" "$I" "$mu" "$en" "$(kappa_ext_d3 "$I")" "$(strain_of "$I" ext)" "$D3_BOX"
       done; done ;;
     esac
   done ;;
@@ -158,5 +172,19 @@ case " $CASES " in *" mu "*)
     run_case "muI-mono-I$I" "$(gen mono $N_MU)" "$I" 0.3 0.5 $KAPPA_MONO "$(strain_of "$I" mu)" "$MU_BOX"
   done ;;
 esac
+verdicts() {  # steady-extract's plateau of every finished run -> OUT/steady.tsv
+  printf 'case\tsteady\tplateau_start\tn_eff\tphi_s\tphi_s_err\tmu_eff\tmu_eff_err\tZ_c\tsigma_n_over_P\n' >"$OUT/steady.tsv"
+  for done in "$OUT"/*.done; do
+    local name; name=$(basename "$done" .done)
+    "$BIN/steady-extract" "$OUT/$name.tsv" 2>/dev/null | awk -F'\t' -v name="$name" -v P=$P '
+      /^#/ {next} !hdr {for (k=1;k<=NF;k++) c[$k]=k; hdr=1; next}
+      { printf "%s\t%s\t%.3g\t%.3g\t%.4g\t%.2g\t%.4g\t%.2g\t%.3g\t%.3g\n", name, $c["steady"], $c["plateau_start"], $c["n_eff"],
+               $c["phi_s"], $c["phi_s_err"], $c["mu_eff"], $c["mu_eff_err"], $c["Z_c"], $c["sigma_n"]/P }' >>"$OUT/steady.tsv" \
+      || printf '%s\tnan\tnan\tnan\tnan\tnan\tnan\tnan\tnan\tnan\n' "$name" >>"$OUT/steady.tsv"
+  done
+}
+
 summarise
+verdicts
 column -t -s $'\t' "$OUT/summary.tsv"
+column -t -s $'\t' "$OUT/steady.tsv"

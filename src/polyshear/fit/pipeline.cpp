@@ -424,6 +424,11 @@ double percentile(std::vector<double> x, double q) {
   return x[lo] + (h - static_cast<double>(lo)) * (x[hi] - x[lo]);
 }
 
+double robust_sd(const std::vector<double>& x) {
+  if (x.size() < 2) return NAN;
+  return 0.5 * (percentile(x, 0.8413447461) - percentile(x, 0.1586552539));
+}
+
 namespace {
 // Factor exp(s z) of a lognormal deviate whose relative SD is `rel`: s^2 = ln(1 + rel^2).
 double lognormal(double rel, double z) { return std::exp(std::sqrt(std::log1p(rel * rel)) * z); }
@@ -465,16 +470,17 @@ std::vector<Summary> summarize(const std::vector<Constant>& base, const std::vec
       s.ci_high = v + 1.959963985 * s.err;
     } else {
       const auto& x = samples[j];
-      double m = 0;
-      for (double e : x) m += e;
-      m /= static_cast<double>(x.size());
-      double ss = 0;
-      for (double e : x) ss += sq(e - m);
-      s.err = std::sqrt(ss / static_cast<double>(x.size() - 1));
-      if (s.c.statistic) {
+      if (s.c.statistic) {  // value +- 1.96 SD: the plain SD of the resamples
+        double m = 0;
+        for (double e : x) m += e;
+        m /= static_cast<double>(x.size());
+        double ss = 0;
+        for (double e : x) ss += sq(e - m);
+        s.err = std::sqrt(ss / static_cast<double>(x.size() - 1));
         s.ci_low = v - 1.959963985 * s.err;
         s.ci_high = v + 1.959963985 * s.err;
       } else {
+        s.err = robust_sd(x);
         // Bias-corrected percentile interval (Efron 1981): z0 = Phi^-1(fraction of resamples
         // below the estimate) measures the median bias of the resamples, which the percentile
         // interval would otherwise double; the interval is the Phi(2 z0 -+ 1.96) percentiles.

@@ -106,8 +106,8 @@ std::vector<Constant> constants(const Dataset& d, const Analysis& a, const Optio
 /// A constant with its uncertainty.
 struct Summary {
   Constant c;
-  double err = 0, ci_low = 0, ci_high = 0;  ///< bootstrap SD and 95% interval, times c.scale
-  double err_unscaled = 0;                  ///< bootstrap SD before the scale factor
+  double err = 0, ci_low = 0, ci_high = 0;  ///< bootstrap (robust) SD and 95% interval, times c.scale
+  double err_unscaled = 0;                  ///< bootstrap (robust) SD before the scale factor
 };
 /// Result of the bootstrap.
 struct BootstrapResult {
@@ -119,7 +119,8 @@ struct BootstrapResult {
 /// Parametric bootstrap: `B` resamples of the dataset, each measured value x replaced by
 /// x + sigma_x z (z ~ N(0,1) by Box-Muller from Rng(seed)), sigma_x the row's own error (d_ac, T_g
 /// without error columns: the residual scatter of fits 4, 5); the whole pipeline is refitted on
-/// each. err = SD of the estimates, ci = 2.5/97.5 percentiles. B = 0: covariance errors and
+/// each. err = robust SD of the estimates (robust_sd; the plain SD for the goodness/collapse
+/// statistics), ci = bias-corrected 2.5/97.5 percentiles. B = 0: covariance errors and
 /// value +- 1.96 err. RuntimeFailure when more than 10% of the resamples fail.
 BootstrapResult bootstrap(const Dataset& d, const Analysis& base, const Options& opt, std::size_t B,
                           std::uint64_t seed);
@@ -141,5 +142,10 @@ BootstrapResult fit_rcp(const RcpData& r, const PhicIgvdOptions& opt, std::size_
 
 /// Percentile of a sample (linear interpolation between order statistics), q in [0, 1].
 double percentile(std::vector<double> x, double q);
+/// Robust standard deviation of a sample: half the distance between its 15.87 % and 84.13 %
+/// percentiles (= the SD for a normal sample). The bootstrap's err of a fitted constant: a few
+/// resamples where a small group's fit is ill-conditioned (phi_c = -c0/c1 with c1 -> 0) would
+/// otherwise dominate the SD while leaving the percentile interval unchanged.
+double robust_sd(const std::vector<double>& x);
 
 }  // namespace polyshear::fit
