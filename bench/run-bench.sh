@@ -12,8 +12,14 @@
 # Environment (defaults in brackets):
 #   BIN        directory of the tools (a Release build)                      [build/bin]
 #   NS         particle numbers                                              ["5000 20000"]
-#   WORKLOADS  poly (D3, eta 1, d in [1, 10] cm), mono (d = 5 cm),
-#              poly-mu0 (poly with mu_p = 0: the frictionless compile-time law)  ["poly mono poly-mu0"]
+#   WORKLOADS  poly-le, mono-le: the LAMMPS anchor's workload (the headline ratio): shear-sim
+#              --scene le, the periodic Lees-Edwards cube at LAMMPS's constant solid fraction
+#              (0.658 poly, 0.600 mono), compressed from the random placement in 20000 steps
+#              (--compress-steps), then sheared to LAMMPS's strain before its restart (50000
+#              steps poly, 20000 mono) and cached; the timed runs continue that shear.
+#              poly, mono, poly-mu0: the sawtooth cell at P = 1000 Pa (D3 eta 1 on [1, 10] cm,
+#              d = 5 cm; poly-mu0 = poly with mu_p = 0, the frictionless compile-time law)
+#                                                         ["poly-le mono-le poly mono poly-mu0"]
 #   THREADS    thread counts                                                 ["1 2"]
 #   REPS       repeats per configuration (median reported)                   [3]
 #   PS         particle-steps per timed run (steps = PS / N)                 [2e7]
@@ -31,8 +37,12 @@
 #
 # Parameters of shear-sim follow the LAMMPS anchor: density 2500, kn = 5e5 N/m, en = 0.5,
 # kt/kn = 2/7, mu = 0.3, dt = pi sqrt(m_min/kn)/20 (--dt-frac 0.069 of shear-sim's smallest-pair
-# contact time), skin 0.1 d_min, P = 1000 Pa, rate from I = 1e-2 at the number-mean diameter
-# (poly 0.2472 1/s, mono 0.1265 1/s).
+# contact time), skin 0.1 d_min, rate from I = 1e-2 at the number-mean diameter (poly 0.2472 1/s,
+# mono 0.1265 1/s); the cell rows at P = 1000 Pa. Diameters: gsd-gen's D3 with eta 1 on
+# [0.01, 0.1] m, i.e. the anchor's law (number pdf ~ d^-2, d = d_min/(1-u) rejected above d_max)
+# drawn with shear-sim's own generator (same law, not the same numbers). One difference remains
+# in the contact law: shear-sim's damping gives e_n = 0.5 for every pair, LAMMPS's gran/hooke one
+# mass-specific gamma_n (e_n = 0.5 only for two 5 cm grains).
 # Also checks that the series of every thread count is byte-identical to the one-thread run.
 #
 # Size scan (SCAN="1000 5000 20000 100000"): fresh runs from the dilute initial column, stopped after
@@ -44,7 +54,7 @@ set -euo pipefail
 BIN=${BIN:-build/bin}
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}  # spinning threads are ruinous on a shared machine
 NS=${NS:-"5000 20000"}
-WORKLOADS=${WORKLOADS:-"poly mono poly-mu0"}
+WORKLOADS=${WORKLOADS:-"poly-le mono-le poly mono poly-mu0"}
 THREADS=${THREADS:-"1 2"}
 REPS=${REPS:-3}
 PS=${PS:-2e7}
@@ -67,16 +77,19 @@ median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else prin
 cpu_of() { awk '/^CPU/ {print $2 + $3}' "$1"; }  # user+sys seconds from a "CPU user sys" line
 TIMEFORMAT="CPU %3U %3S"  # bash's time: CPU seconds of the command and its children, in ms
 
-gen_args() {  # workload -> gsd-gen arguments, rate, mu
+gen_args() {  # workload -> gsd-gen arguments, rate, mu, LE solid fraction, LE shear steps of the prep
   case $1 in
-    poly) echo "--dist D3 --eta 1 --dmin 0.01 --dmax 0.1|0.2472|0.3" ;;
-    poly-mu0) echo "--dist D3 --eta 1 --dmin 0.01 --dmax 0.1|0.2472|0" ;;
-    mono) echo "--dist mono --diameter 0.05|0.1265|0.3" ;;
+    poly) echo "--dist D3 --eta 1 --dmin 0.01 --dmax 0.1|0.2472|0.3||" ;;
+    poly-mu0) echo "--dist D3 --eta 1 --dmin 0.01 --dmax 0.1|0.2472|0||" ;;
+    mono) echo "--dist mono --diameter 0.05|0.1265|0.3||" ;;
+    poly-le) echo "--dist D3 --eta 1 --dmin 0.01 --dmax 0.1|0.2472|0.3|0.658|50000" ;;
+    mono-le) echo "--dist mono --diameter 0.05|0.1265|0.3|0.600|20000" ;;
   esac
 }
+base_of() { local b=${1%-mu0}; echo "${b%-le}"; }  # workload -> LAMMPS variant (poly, mono)
 
 # --- LAMMPS -----------------------------------------------------------------------------------
-declare -A LMP_CPU LMP_WALL LMP_NB
+declare -A LMP_CPU LMP_WALL LMP_NB LMP_Z
 lammps_case() {  # workload N -> anchor case name ("" when the anchor has none)
   case "$1:$2" in poly:5000) echo poly5k ;; poly:20000) echo poly20k ;; mono:5000) echo mono5k ;;
     mono:20000) echo mono20k ;; *) echo "" ;; esac
@@ -99,11 +112,12 @@ run_lammps() {  # workload N
     walls+=("$(awk -v n="$2" -v s="$steps" -v t="$loop" 'BEGIN {print n * s / t}')")
     cpus+=("$(awk -v n="$2" -v s="$steps" -v t="$loop" -v c="$pc" 'BEGIN {print n * s / (t * c / 100)}')")
     LMP_NB[$1$2]=$(grep 'Ave neighs/atom' "$lg" | tail -1 | awk '{printf "%.3g", 2 * $4}')
+    LMP_Z[$1$2]=$(grep '^BENCH_END' "$lg" | tail -1 | sed -E 's/.* Z=([0-9.e+-]+).*/\1/' | awk '{printf "%.3g", $1}')
   done
   LMP_WALL[$1$2]=$(printf "%s\n" "${walls[@]}" | median)
   LMP_CPU[$1$2]=$(printf "%s\n" "${cpus[@]}" | median)
   printf "%-8s %6s %3s %6s %11.4g %11.4g %9.1f %7s %7s %8s %6s %5s %s\n" lammps "$2" 1 "$steps" "${LMP_WALL[$1$2]}" \
-    "${LMP_CPU[$1$2]}" "$(awk -v m="${LMP_CPU[$1$2]}" 'BEGIN {print 1e9 / m}')" "${LMP_NB[$1$2]}" - - 1 - "(LAMMPS $name, bin)"
+    "${LMP_CPU[$1$2]}" "$(awk -v m="${LMP_CPU[$1$2]}" 'BEGIN {print 1e9 / m}')" "${LMP_NB[$1$2]}" "${LMP_Z[$1$2]:--}" - 1 - "(LAMMPS $name, bin)"
 }
 if [ "$LAMMPS" = 1 ] && ! command -v lmp >/dev/null; then
   { apt-get install -y lammps >/dev/null 2>&1 || { apt-get update >/dev/null && apt-get install -y lammps >/dev/null; }; } ||
@@ -113,15 +127,26 @@ fi
 printf "%-8s %6s %3s %6s %11s %11s %9s %7s %7s %8s %6s %5s %s\n" workload N thr steps "p-steps/s" "p-steps/s" "ns/p-step" "neigh/p" "cont/p" "RSS_KiB" "ratio" "x1thr" "split % of the shear phase"
 printf "%-8s %6s %3s %6s %11s %11s %9s %7s %7s %8s %6s %5s %s\n" "" "" "" "" wall cpu cpu "" "" "" "/LAMMPS" "wall" "(neighbour pairs walls integrate measure other)"
 for wl in $WORKLOADS; do
-  IFS='|' read -r gen rate mu <<<"$(gen_args "$wl")"
+  IFS='|' read -r gen rate mu lephi leshear <<<"$(gen_args "$wl")"
+  base=$(base_of "$wl")
   for n in $NS; do
     [ "$wl" = poly-mu0 ] && [ "$n" != 5000 ] && continue  # one size shows the law's cost
-    [ "$LAMMPS" = 1 ] && [ "$wl" != poly-mu0 ] && run_lammps "$wl" "$n"
+    # LAMMPS once per variant and N (before the first workload of that variant)
+    [ "$LAMMPS" = 1 ] && [ "$wl" != poly-mu0 ] && [ -z "${LMP_CPU[$base$n]:-}" ] && run_lammps "$base" "$n"
     tag=$wl$n
     steps=$(awk -v p="$PS" -v n="$n" 'BEGIN {s = int(p / n); if (s < 100) s = 100; print s}')
     if [ ! -s "$WORK/$tag.ckpt" ]; then
       if [ "$PREP" != 1 ]; then echo "run-bench: $tag: no packing (PREP=0), skipped" >&2; continue; fi
       "$BIN/gsd-gen" $gen -n "$n" --seed 1 -o "$WORK/$tag.d.tsv"
+      if [ -n "$lephi" ]; then
+        # Lees-Edwards cube: compressed to lephi in 20000 steps, sheared for leshear steps, then
+        # stopped (--stop-after-steps writes the checkpoint); the timed runs do the last $steps.
+        "$BIN/shear-sim" --scene le --diameters "$WORK/$tag.d.tsv" --density 2500 --kn 5e5 --en 0.5 --mu "$mu" \
+          --dt-frac 0.069 --phi "$lephi" --rate "$rate" --compress-steps 20000 --steps $((leshear + steps)) \
+          --seed 1 --quiet --checkpoint "$WORK/$tag.ckpt" --stop-after-steps $((20000 + leshear)) \
+          2>"$WORK/$tag.prep.err" >/dev/null || true
+        [ -s "$WORK/$tag.ckpt" ] || { echo "run-bench: $tag: preparation failed (see $WORK/$tag.prep.err)" >&2; continue; }
+      else
       # Above 5000 grains the box widens as sqrt(N/5000) from 5 d_max, so that the column (and the
       # compaction time) keeps the height of the 5000-grain cell.
       dmax=$([ "${wl%-mu0}" = mono ] && echo 0.05 || echo 0.1)
@@ -129,6 +154,7 @@ for wl in $WORKLOADS; do
       "$BIN/shear-sim" --diameters "$WORK/$tag.d.tsv" --density 2500 --kn 5e5 --en 0.5 --mu "$mu" \
         --dt-frac 0.069 --pressure 1000 --rate "$rate" --steps "$steps" --seed 1 --quiet --lx "$box" --ly "$box" \
         --save-compacted "$WORK/$tag.ckpt" 2>"$WORK/$tag.prep.err" >/dev/null
+      fi
     fi
     c0=""
     for t in $THREADS; do
@@ -164,7 +190,7 @@ for wl in $WORKLOADS; do
       ct=$(sed -E 's/.* ([0-9.e+]+) contacts\/particle.*/\1/' <<<"$l")
       st=$(sed -E 's/.*shear: ([0-9]+) steps.*/\1/' <<<"$l")
       sp=$(sed -E 's/.*split %: neighbour ([0-9.-]+) pairs ([0-9.-]+) walls ([0-9.-]+) integrate ([0-9.-]+) measure ([0-9.-]+) other ([0-9.-]+).*/\1 \2 \3 \4 \5 \6/' <<<"$l")
-      ref=${LMP_CPU[${wl%-mu0}$n]:-}
+      ref=${LMP_CPU[$base$n]:-}
       ratio=-
       [ "$t" = 1 ] && [ -n "$ref" ] && ratio=$(awk -v a="$medc" -v b="$ref" 'BEGIN {printf "%.2f", a / b}')
       [ "$t" = 1 ] && W1=$medw
@@ -179,7 +205,7 @@ done
 if [ -n "$SCAN" ]; then
   echo
   printf "%-8s %7s %6s %11s %9s %9s %s\n" scan N steps "p-steps/s" "ns/p-step" RSS_KiB "(cpu, compaction phase from the dilute column)"
-  IFS='|' read -r gen rate mu <<<"$(gen_args poly)"
+  IFS='|' read -r gen rate mu lephi leshear <<<"$(gen_args poly)"
   for n in $SCAN; do
     steps=$(awk -v p="$PS" -v n="$n" 'BEGIN {s = int(p / n); if (s < 20) s = 20; print s}')
     [ -s "$WORK/scan$n.d.tsv" ] || "$BIN/gsd-gen" $gen -n "$n" --seed 1 -o "$WORK/scan$n.d.tsv"
