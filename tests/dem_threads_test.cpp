@@ -3,7 +3,10 @@
 // frictionless laws, with sawtooth walls so that the wall-candidate list is exercised too).
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -17,7 +20,7 @@ namespace {
 
 // 10 x 10 x 8 grains (radii in [2, 3.6] mm) on a lattice of 7.5 mm between two sawtooth plates that
 // approach each other, with random velocities: collisions, sliding and wall contacts in 300 steps.
-System lattice(double mu, int threads, std::uint64_t seed) {
+System lattice(double mu, int threads, std::uint64_t seed, int sort_every = 8) {
   Rng rng(seed);
   const double a = 0.0075, L = 10 * a;
   System s;
@@ -40,6 +43,7 @@ System lattice(double mu, int threads, std::uint64_t seed) {
   s.dt = 0.02 * contact_time(s.params.kn, 0.5 * m_min, 0.5);
   s.skin = 0.0002;
   s.threads = threads;
+  s.sort_every = sort_every;
   s.initialise();
   return s;
 }
@@ -65,5 +69,72 @@ TEST_SUITE("unit/dem") {
       CHECK(same);
       CHECK(a.walls[1].fz == b.walls[1].fz);
     }
+  }
+}
+
+TEST_SUITE("unit/dem") {
+  TEST_CASE("storage sorting: slots are a permutation, particles() undoes it, the list is the brute-force one") {
+    System s = lattice(0.3, 1, 7, 2);
+    const std::size_t n = s.p.size();
+    REQUIRE(n >= System::kSortMinGrains);
+    // The lattice was added in x-fastest order with random radii: the Morton order moves most grains.
+    std::vector<int> seen(n, 0);
+    std::size_t moved = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const int g = s.id(k);
+      REQUIRE(g >= 0);
+      REQUIRE(static_cast<std::size_t>(g) < n);
+      ++seen[static_cast<std::size_t>(g)];
+      moved += static_cast<std::size_t>(g) != k ? 1 : 0;
+    }
+    CHECK(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+    CHECK(moved > n / 2);
+    // particles() is p in grain order: grain g of the unsorted twin has the same radius and mass.
+    System u = lattice(0.3, 1, 7, 0);
+    const Particles q = s.particles();
+    bool same = true;
+    for (std::size_t g = 0; g < n; ++g) same = same && q.radius[g] == u.p.radius[g] && q.x[g] == u.p.x[g];
+    CHECK(same);
+    for (int k = 0; k < 200; ++k) s.step();
+    CHECK(s.rebuilds >= 4);  // sorted again at least once (every second rebuild)
+    // The Verlet list is exactly the brute-force list of the (sorted) storage at a fresh build.
+    System t = lattice(0.3, 1, 7, 1);
+    PairList ref;
+    build_pairs_brute_force(t.p, t.box, t.skin, ref);
+    CHECK(ref.start == t.pair_list().start);
+    CHECK(ref.j == t.pair_list().j);
+  }
+
+  TEST_CASE("storage sorting: trajectory agrees with the unsorted one to round-off over a short run") {
+    // Sorting changes only the order of the force sums: the trajectories separate from 1e-16
+    // relative at the rate of the system's instability; over 60 steps (a few collisions per
+    // grain) they agree far better than the skin (0.2 mm) and the velocities than 1e-6 of 5 m/s.
+    System s = lattice(0.3, 1, 11, 1), u = lattice(0.3, 1, 11, 0);
+    for (int k = 0; k < 60; ++k) s.step(), u.step();
+    const Particles q = s.particles();
+    double dx = 0, dv = 0;
+    for (std::size_t g = 0; g < q.size(); ++g) {
+      dx = std::max(dx, std::abs(q.z[g] - u.p.z[g]) + std::abs(q.x[g] - u.p.x[g]));
+      dv = std::max(dv, std::abs(q.vz[g] - u.p.vz[g]) + std::abs(q.vx[g] - u.p.vx[g]));
+    }
+    CHECK(dx < 1e-9);
+    CHECK(dv < 5e-6);
+    CHECK(s.contacts().size() == u.contacts().size());
+  }
+
+  TEST_CASE("storage sorting: save/load continues bitwise through later re-sorts") {
+    System a = lattice(0.3, 1, 13, 1);
+    for (int k = 0; k < 100; ++k) a.step();
+    std::stringstream ss;
+    a.save(ss);
+    System b;
+    b.load(ss);
+    const auto r0 = a.rebuilds;
+    for (int k = 0; k < 200; ++k) a.step(), b.step();
+    CHECK(a.rebuilds > r0);  // re-sorted after the save
+    bool same = a.rebuilds == b.rebuilds && a.dissipated == b.dissipated;
+    for (std::size_t i = 0; i < a.p.size(); ++i)
+      same = same && a.p.x[i] == b.p.x[i] && a.p.vz[i] == b.p.vz[i] && a.p.wy[i] == b.p.wy[i] && a.id(i) == b.id(i);
+    CHECK(same);
   }
 }

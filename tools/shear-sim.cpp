@@ -172,7 +172,7 @@ int drive(Scene& cell, const DriveOptions& opt) {
     summary("interrupted");
     return 128 + sig;
   }
-  if (!output.empty()) cell.writer().finish(output, io::particle_state_of(cell.system().p));
+  if (!output.empty()) cell.writer().finish(output, io::particle_state_of(cell.system().particles()));
   summary("done");
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "polyshear/core/errors.h"
@@ -34,7 +35,43 @@ void finish_csr(std::size_t n, std::vector<std::pair<int, int>>& pairs, PairList
     std::sort(out.j.begin() + out.start[i], out.j.begin() + out.start[i + 1]);
 }
 
+/// Spreads the low 21 bits of v to every third bit (Morton code).
+inline std::uint64_t spread3(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
 }  // namespace
+
+std::vector<int> spatial_order(const Particles& p, const Box& box) {
+  const std::size_t n = p.size();
+  std::vector<int> perm(n);
+  if (n == 0) return perm;
+  double zlo = 0, zspan = box.lz;
+  if (!box.periodic_z) {
+    const auto [a, b] = std::minmax_element(p.z.begin(), p.z.end());
+    zlo = *a, zspan = std::max(*b - *a, 1e-300);
+  }
+  // Cells of about one grain volume (at most 2^21 per side).
+  double w = std::cbrt(box.lx * box.ly * zspan / static_cast<double>(n));
+  w = std::max({w, box.lx / 2097151.0, box.ly / 2097151.0, zspan / 2097151.0});
+  const double iw = 1.0 / w;
+  const auto coord = [iw](double v) {
+    return static_cast<std::uint64_t>(std::clamp(std::floor(v * iw), 0.0, 2097151.0));
+  };
+  std::vector<std::pair<std::uint64_t, int>> key(n);
+  for (std::size_t i = 0; i < n; ++i)
+    key[i] = {spread3(coord(p.x[i])) | spread3(coord(p.y[i])) << 1 | spread3(coord(p.z[i] - zlo)) << 2,
+              static_cast<int>(i)};
+  std::sort(key.begin(), key.end());  // by code, then by current index
+  for (std::size_t s = 0; s < n; ++s) perm[s] = key[s].second;
+  return perm;
+}
 
 void build_pairs(const Particles& p, const Box& box, double skin, PairList& out) {
   const std::size_t n = p.size();

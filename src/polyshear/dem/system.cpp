@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #ifdef POLYSHEAR_HAVE_OPENMP
 #include <omp.h>
@@ -38,22 +39,22 @@ inline double dashpot_velocity(double v_half, double half_dt_over_m, double f, d
   return v_half + half_dt_over_m * ((1 + kDashpotBeta) * f - kDashpotBeta * f_old);
 }
 
-/// Half kick v += (h/m) f, w += (h/I) t of grains [0, n): element-wise, so it vectorises (restrict
-/// pointers, OpenMP simd) without changing any result.
-inline void half_kick(Particles& p, double h, int nt) {
-  const std::size_t n = p.size();
-  double *__restrict vx = p.vx.data(), *__restrict vy = p.vy.data(), *__restrict vz = p.vz.data();
-  double *__restrict wx = p.wx.data(), *__restrict wy = p.wy.data(), *__restrict wz = p.wz.data();
-  const double *__restrict fx = p.fx.data(), *__restrict fy = p.fy.data(), *__restrict fz = p.fz.data();
-  const double *__restrict tx = p.tx.data(), *__restrict ty = p.ty.data(), *__restrict tz = p.tz.data();
-  const double *__restrict im = p.inv_mass.data(), *__restrict ii = p.inv_inertia.data();
-#pragma omp parallel for simd schedule(static) num_threads(nt)
-  for (std::size_t i = 0; i < n; ++i) {
+/// Half kick v += (h/m) f, w += (h/I) t of one grain; fused into the integrator's grain loops
+/// (one pass over the grains instead of two per half step).
+struct HalfKick {
+  double *vx, *vy, *vz, *wx, *wy, *wz;
+  const double *fx, *fy, *fz, *tx, *ty, *tz, *im, *ii;
+  double h;
+  explicit HalfKick(Particles& p, double h_)
+      : vx(p.vx.data()), vy(p.vy.data()), vz(p.vz.data()), wx(p.wx.data()), wy(p.wy.data()),
+        wz(p.wz.data()), fx(p.fx.data()), fy(p.fy.data()), fz(p.fz.data()), tx(p.tx.data()),
+        ty(p.ty.data()), tz(p.tz.data()), im(p.inv_mass.data()), ii(p.inv_inertia.data()), h(h_) {}
+  [[gnu::always_inline]] void operator()(std::size_t i) const {
     const double a = im[i] * h, b = ii[i] * h;
     vx[i] += fx[i] * a, vy[i] += fy[i] * a, vz[i] += fz[i] * a;
     wx[i] += tx[i] * b, wy[i] += ty[i] * b, wz[i] += tz[i] * b;
   }
-}
+};
 
 /// Arrays and box constants of the pair kernel.
 struct PairGeo {
@@ -91,10 +92,13 @@ template <class Law>
   const double dy = near_image(pj.y - pi.y, g.ly, g.hly, true);
   double du = 0;  // Lees-Edwards: j's image k lz away in z is shifted by k le_off, moves at k le_vel
   if (g.le) {
+    // Only pairs through z = 0 / lz (k != 0) differ from the plain minimum image above.
     const double dzr = pj.z - pi.z, k = dzr > g.hlz ? 1.0 : (dzr < -g.hlz ? -1.0 : 0.0);
-    dx = pj.x - pi.x - k * g.le_off;
-    dx -= g.lx * std::floor(dx / g.lx + 0.5);
-    du = k * g.le_vel;  // v_i - (v_j - k le_vel)
+    if (k != 0) {
+      dx = pj.x - pi.x - k * g.le_off;
+      dx -= g.lx * std::floor(dx / g.lx + 0.5);
+      du = k * g.le_vel;  // v_i - (v_j - k le_vel)
+    }
   }
   const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
   const double dvx = pi.vx - pj.vx + du, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
@@ -152,6 +156,9 @@ void System::initialise() {
   hist_.clear();
   wall_contacts_.clear();
   fox_.clear(), foy_.clear(), foz_.clear();
+  pack_.clear();
+  id_.resize(n);
+  for (std::size_t s = 0; s < n; ++s) id_[s] = static_cast<int>(s);
   rebuild_if_needed(true);
   const double d0 = dissipated, w0 = wall_work;
   if (frictional()) compute_forces(FrictionalLaw(params));
@@ -176,6 +183,10 @@ void System::rebuild_if_needed(bool force, int moved) {
       need |= dx * dx + dy * dy + dz * dz > lim2 ? 1 : 0;
     }
     if (!need) return;
+  }
+  if (sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0) {
+    const std::vector<int> ns = sort_storage();
+    if (frictional() && !hist_.empty()) renumber_pairs(ns);
   }
   PairList fresh;
   fresh.j.reserve(pairs_.size());  // size hint for build_pairs
@@ -222,6 +233,74 @@ void System::rebuild_if_needed(bool force, int moved) {
   build_transpose();
   wall_cand_valid_ = false;
   blk_threads_ = -1;
+}
+
+std::vector<int> System::sort_storage() {
+  const std::size_t n = p.size();
+  const std::vector<int> perm = spatial_order(p, box);
+  std::vector<int> ns(n);
+  for (std::size_t s = 0; s < n; ++s) ns[static_cast<std::size_t>(perm[s])] = static_cast<int>(s);
+  auto permute = [&](auto& v) {
+    if (v.size() != n) return;  // not in use (e.g. before the first evaluation)
+    std::remove_reference_t<decltype(v)> t(n);
+    for (std::size_t s = 0; s < n; ++s) t[s] = v[static_cast<std::size_t>(perm[s])];
+    v.swap(t);
+  };
+  for (auto* v : p.arrays()) permute(*v);
+  permute(fox_), permute(foy_), permute(foz_);
+  permute(pack_);
+  permute(id_);
+  for (auto& w : wall_contacts_) w.i = ns[static_cast<std::size_t>(w.i)];
+  std::sort(wall_contacts_.begin(), wall_contacts_.end(),
+            [](const WallContact& a, const WallContact& b) { return a.before(b); });
+  wall_cand_valid_ = false;
+  return ns;
+}
+
+void System::renumber_pairs(const std::vector<int>& ns) {
+  const std::size_t n = p.size(), np = pairs_.size();
+  // (new i, new j, old pair) with i < j, counting-sorted by i, rows sorted by j.
+  struct E {
+    int j, k;
+  };
+  std::vector<int> start(n + 1, 0);
+  std::vector<int> lo(np);
+  std::vector<E> e(np);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int kk = pairs_.start[i]; kk < pairs_.start[i + 1]; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      const int a = ns[i], b = ns[static_cast<std::size_t>(pairs_.j[k])];
+      lo[k] = std::min(a, b);
+      e[k] = {std::max(a, b), kk};
+      ++start[static_cast<std::size_t>(lo[k]) + 1];
+    }
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  std::vector<E> rows(np);
+  for (std::size_t k = 0; k < np; ++k) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(lo[k])]++)] = e[k];
+  std::vector<int> j(np);
+  std::vector<double> h(3 * np), d(np);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::sort(rows.begin() + start[i], rows.begin() + start[i + 1], [](const E& a, const E& b) { return a.j < b.j; });
+    for (int q = start[i]; q < start[i + 1]; ++q) {
+      const auto u = static_cast<std::size_t>(q), k = static_cast<std::size_t>(rows[u].k);
+      j[u] = rows[u].j;
+      d[u] = pair_delta_[k];
+      for (int c = 0; c < 3; ++c) h[3 * u + c] = hist_[3 * k + c];
+    }
+  }
+  pairs_.start.swap(start), pairs_.j.swap(j);
+  hist_.swap(h), pair_delta_.swap(d);
+}
+
+Particles System::particles() const {
+  Particles q = p;
+  if (id_.size() != p.size()) return q;
+  auto src = const_cast<Particles&>(p).arrays();
+  auto dst = q.arrays();
+  for (std::size_t a = 0; a < src.size(); ++a)
+    for (std::size_t s = 0; s < id_.size(); ++s) (*dst[a])[static_cast<std::size_t>(id_[s])] = (*src[a])[s];
+  return q;
 }
 
 void System::build_transpose() {
@@ -497,7 +576,8 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
     std::size_t i = 0;
     while (static_cast<std::size_t>(PS[i + 1]) <= fail_k) ++i;
     std::ostringstream m;
-    m << "overlap " << pair_delta_[fail_k] << " m between particles " << i << " and " << pairs_.j[fail_k]
+    m << "overlap " << pair_delta_[fail_k] << " m between particles " << id(i) << " and "
+      << id(static_cast<std::size_t>(pairs_.j[fail_k]))
       << " exceeds " << kMaxOverlapFraction << " of the smaller radius";
     failure_ = m.str();
   }
@@ -570,7 +650,7 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
         wall_scratch_.push_back(wc);
         if (t.delta > kMaxOverlapFraction * R[i] && failure_.empty()) {
           std::ostringstream m;
-          m << "overlap " << t.delta << " m between particle " << i << " and wall " << wi
+          m << "overlap " << t.delta << " m between particle " << id(i) << " and wall " << wi
             << " exceeds " << kMaxOverlapFraction << " of its radius";
           failure_ = m.str();
         }
@@ -612,13 +692,13 @@ void System::check_state() const {
                       : !std::isfinite(p.wx[i] + p.wy[i] + p.wz[i]) ? "angular velocity"
                                                                     : "position";
       std::ostringstream m;
-      m << "step " << step_count << ": particle " << i << ": " << q << " is not finite";
+      m << "step " << step_count << ": particle " << id(i) << ": " << q << " is not finite";
       throw RuntimeFailure(m.str());
     }
     for (std::size_t w = 0; w < walls.size(); ++w)
       if (walls[w].side * (p.z[i] - walls[w].z_base) <= 0) {
         std::ostringstream m;
-        m << "step " << step_count << ": particle " << i << ": position z = " << p.z[i]
+        m << "step " << step_count << ": particle " << id(i) << ": position z = " << p.z[i]
           << " m has left the cell through wall " << w << " (base z = " << walls[w].z_base << " m)";
         throw RuntimeFailure(m.str());
       }
@@ -645,10 +725,10 @@ void System::step_impl(const Law& law) {
     const bool pz = box.periodic_z;
     double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
     const double* const YR = y_ref_.data();
-    half_kick(p, h, threads_for(n));
     double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
     double* const VX = p.vx.data();
     const double *const VY = p.vy.data(), *const VZ = p.vz.data();
+    const HalfKick kick(p, h);
     const Box bx = box;
     const double step = dt;
     // Also packs what the pair kernel reads (compute_forces): positions, radii and the
@@ -660,8 +740,10 @@ void System::step_impl(const Law& law) {
     double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
     const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
     double vm = 0;
+    // One pass per grain: half kick, drift, wrap, displacement check, packing.
 #pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : vm) num_threads(threads_for(n))
     for (std::size_t i = 0; i < n; ++i) {
+      kick(i);
       double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
       if (bx.lees_edwards) {
         // Crossing z: re-enters shifted by the image offset with vx changed by the image
@@ -720,12 +802,14 @@ void System::step_impl(const Law& law) {
       else if (w.side < 0) zhi = std::min(zhi, w.z_base);
       else bad = 1;  // not a valid side: the full check below
     }
-    half_kick(p, h, threads_for(n));
     const double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
     const double *const VX = p.vx.data(), *const VY = p.vy.data(), *const VZ = p.vz.data();
     const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
+    const HalfKick kick(p, h);
+    // One pass: the half kick and the scan.
 #pragma omp parallel for schedule(static) reduction(| : bad) num_threads(threads_for(n))
     for (std::size_t i = 0; i < n; ++i) {
+      kick(i);
       const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
       bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
     }
@@ -805,6 +889,7 @@ void System::save(std::ostream& os) const {
   put_vec(os, x_ref_), put_vec(os, y_ref_), put_vec(os, z_ref_);
   put_vec(os, wall_contacts_);
   put_vec(os, fox_), put_vec(os, foy_), put_vec(os, foz_);
+  put(os, sort_every), put_vec(os, id_);
 }
 
 void System::load(std::istream& is) {
@@ -829,6 +914,8 @@ void System::load(std::istream& is) {
   get_vec(is, x_ref_), get_vec(is, y_ref_), get_vec(is, z_ref_);
   get_vec(is, wall_contacts_);
   get_vec(is, fox_), get_vec(is, foy_), get_vec(is, foz_);
+  sort_every = get<int>(is), get_vec(is, id_);
+  if (id_.size() != p.size()) throw RuntimeFailure("checkpoint: corrupt grain-slot map");
   failure_.clear();
   build_transpose();
   wall_cand_valid_ = false;

@@ -22,7 +22,7 @@ namespace polyshear::dem {
 
 /// One active contact, as exported for measurements.
 struct ContactRecord {
-  int i, j;            ///< j = -1 for a wall contact
+  int i, j;            ///< storage slots (System::id), j = -1 for a wall contact
   int wall;            ///< wall index for wall contacts, -1 otherwise
   double fx, fy, fz;   ///< total contact force ON i (N)
   double lx, ly, lz;   ///< branch vector from the centre of i to that of j (minimum image), or to
@@ -32,7 +32,7 @@ struct ContactRecord {
 
 /// Contacts of the current state in structure-of-arrays form (the measure module's ContactView).
 struct ContactSet {
-  std::vector<int> i, j, wall;
+  std::vector<int> i, j, wall;  ///< i, j: storage slots, indices into System::p (System::id)
   std::vector<double> fx, fy, fz, lx, ly, lz, overlap;
   std::size_t size() const { return i.size(); }
 };
@@ -58,6 +58,14 @@ struct alignas(64) PackedGrain {
 /// not finite, or when a centre crosses a wall's base.
 inline constexpr double kMaxOverlapFraction = 0.5;
 
+/// Default System::sort_every (a build option for before/after benchmarks:
+/// -DPOLYSHEAR_SORT_EVERY=0 builds the unsorted code).
+#ifdef POLYSHEAR_SORT_EVERY
+inline constexpr int kDefaultSortEvery = POLYSHEAR_SORT_EVERY;
+#else
+inline constexpr int kDefaultSortEvery = 8;
+#endif
+
 class System {
  public:
   Box box;
@@ -76,6 +84,16 @@ class System {
   /// grains always run on one). The trajectory is bitwise the same for every value (every
   /// reduction runs in a fixed order). Not part of checkpoints.
   int threads = 1;
+  /// Storage sorting (issue 4, docs/performance.md): at every sort_every-th Verlet-list rebuild
+  /// (counting the first, in initialise(); 0: never) the grains are moved to the storage slots of
+  /// spatial_order() (a Morton order of their positions), so that the pair and integrator loops
+  /// walk memory in space order. Systems below kSortMinGrains grains are never sorted. From then
+  /// on p, contacts() and pair_list() index storage slots; id(s) is the grain index of slot s
+  /// (the order in which the grains were added to p) and particles() gives the grains in grain
+  /// order. The slots are a function of the state: every thread count gives the same bits, and
+  /// checkpoints (which store the slots) continue bitwise.
+  int sort_every = kDefaultSortEvery;
+  static constexpr std::size_t kSortMinGrains = 512;
 
   /// Must be called after particles, walls and parameters are set: builds the pair list and
   /// evaluates the initial forces.
@@ -99,8 +117,12 @@ class System {
   void save(std::ostream& os) const;
   void load(std::istream& is);
 
-  /// Pair list (for tests).
+  /// Pair list over storage slots (for tests).
   const PairList& pair_list() const { return pairs_; }
+  /// Grain index of storage slot s (see sort_every).
+  int id(std::size_t s) const { return id_.empty() ? static_cast<int>(s) : id_[s]; }
+  /// The grains in grain-index order (p with the storage sorting undone; a copy).
+  Particles particles() const;
 
  private:
   template <class Law>
@@ -115,6 +137,12 @@ class System {
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
   void update_blocks(int nt);
+  /// Moves the grains (and every per-grain array) to the slots of spatial_order(); returns the
+  /// new slot of every old slot.
+  std::vector<int> sort_storage();
+  /// Renumbers the Verlet list and its history and overlaps by the new slots ns (the rows then
+  /// keep i < j, sorted by j), so that the rebuild's history merge finds them.
+  void renumber_pairs(const std::vector<int>& ns);
 
   PairList pairs_;
   std::vector<double> pair_cn_;        // damping coefficient per listed pair
@@ -151,6 +179,7 @@ class System {
   };
   std::vector<WallContact> wall_contacts_, wall_scratch_;
   std::vector<WallTouch> touch_scratch_;
+  std::vector<int> id_;  // grain index of every storage slot
   // First blow-up found inside a loop (reported after it).
   mutable std::string failure_;
 };
