@@ -26,6 +26,9 @@
 #   LAMMPS     1: also run LAMMPS (installs the Debian package when missing, needs root) [1]
 #   PREP       1: compact missing packings (minutes per packing: about 2 CPU minutes for 5000
 #              poly grains, 4x that for 20000); 0: skip rows without one     [1]
+#   LE_COMPRESS, LE_SHEAR  poly-le/mono-le preparation: compression steps [20000] and shear
+#              steps before the checkpoint [50000 poly, 20000 mono] (e.g. a cheaper dense size
+#              scan: LE_COMPRESS=4000 LE_SHEAR=1000 NS="5000 20000 100000" in its own WORKDIR)
 #   SCAN       particle numbers of the size scan (compaction phase, see below) [""]
 #
 # Throughput columns: "p-steps/s wall" is particle-steps per second of wall-clock time (the
@@ -129,6 +132,8 @@ printf "%-8s %6s %3s %6s %11s %11s %9s %7s %7s %8s %6s %5s %s\n" "" "" "" "" wal
 for wl in $WORKLOADS; do
   IFS='|' read -r gen rate mu lephi leshear <<<"$(gen_args "$wl")"
   base=$(base_of "$wl")
+  lecomp=${LE_COMPRESS:-20000}
+  leshear=${LE_SHEAR:-$leshear}
   for n in $NS; do
     [ "$wl" = poly-mu0 ] && [ "$n" != 5000 ] && continue  # one size shows the law's cost
     # LAMMPS once per variant and N (before the first workload of that variant)
@@ -139,11 +144,11 @@ for wl in $WORKLOADS; do
       if [ "$PREP" != 1 ]; then echo "run-bench: $tag: no packing (PREP=0), skipped" >&2; continue; fi
       "$BIN/gsd-gen" $gen -n "$n" --seed 1 -o "$WORK/$tag.d.tsv"
       if [ -n "$lephi" ]; then
-        # Lees-Edwards cube: compressed to lephi in 20000 steps, sheared for leshear steps, then
+        # Lees-Edwards cube: compressed to lephi in lecomp steps, sheared for leshear steps, then
         # stopped (--stop-after-steps writes the checkpoint); the timed runs do the last $steps.
         "$BIN/shear-sim" --scene le --diameters "$WORK/$tag.d.tsv" --density 2500 --kn 5e5 --en 0.5 --mu "$mu" \
-          --dt-frac 0.069 --phi "$lephi" --rate "$rate" --compress-steps 20000 --steps $((leshear + steps)) \
-          --seed 1 --quiet --checkpoint "$WORK/$tag.ckpt" --stop-after-steps $((20000 + leshear)) \
+          --dt-frac 0.069 --phi "$lephi" --rate "$rate" --compress-steps "$lecomp" --steps $((leshear + steps)) \
+          --seed 1 --quiet --checkpoint "$WORK/$tag.ckpt" --stop-after-steps $((lecomp + leshear)) \
           2>"$WORK/$tag.prep.err" >/dev/null || true
         [ -s "$WORK/$tag.ckpt" ] || { echo "run-bench: $tag: preparation failed (see $WORK/$tag.prep.err)" >&2; continue; }
       else

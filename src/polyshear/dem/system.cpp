@@ -31,6 +31,18 @@ inline double near_image(double d, double L, double half, bool periodic) {
 }  // namespace
 
 namespace {
+/// The two largest values of a set (order-independent, so an OpenMP reduction of it gives the
+/// same result for every thread count).
+struct Top2 {
+  double a = 0, b = 0;  // a >= b
+  void add(double v) {
+    if (v > a) b = a, a = v;
+    else if (v > b) b = v;
+  }
+  void merge(const Top2& o) { add(o.a), add(o.b); }
+};
+#pragma omp declare reduction(top2 : Top2 : omp_out.merge(omp_in)) initializer(omp_priv = Top2{})
+
 /// Velocity of the dashpot at the force time t + dt, per component (contact_law.h, "Velocity of
 /// the dashpot"): v(t + dt/2) + (dt/2) [(1 + beta) a(t) - beta a(t - dt)], beta = kDashpotBeta,
 /// from the mid-step velocity v_half (m/s), dt/(2m) (s/kg) and the forces of the last two
@@ -167,23 +179,9 @@ void System::initialise() {
   if (!failure_.empty()) throw RuntimeFailure("initial state: " + failure_);
 }
 
-void System::rebuild_if_needed(bool force, int moved) {
+void System::rebuild_if_needed(bool force, bool moved) {
   const std::size_t n = p.size();
-  if (!force && moved == 0) return;
-  if (!force && moved < 0) {
-    const double lim = 0.5 * std::max(0.0, skin - box.image_travel), lim2 = lim * lim;
-    int need = 0;
-    const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
-    const bool pz = box.periodic_z;
-#pragma omp parallel for schedule(static) reduction(| : need) num_threads(threads_for(n))
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dx = near_image(p.x[i] - x_ref_[i], lx, hx, true);
-      const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
-      const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, pz);
-      need |= dx * dx + dy * dy + dz * dz > lim2 ? 1 : 0;
-    }
-    if (!need) return;
-  }
+  if (!force && !moved) return;
   if (sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0) {
     const std::vector<int> ns = sort_storage();
     if (frictional() && !hist_.empty()) renumber_pairs(ns);
@@ -319,12 +317,13 @@ bool System::refresh_wall_candidates() {
   for (std::size_t w = 0; w < walls.size() && !moved; ++w)
     moved = std::abs(walls[w].z_base - wall_cand_z_[w]) > 0.5 * skin;
   if (wall_cand_valid_ && !moved) return true;
-  // A grain is a candidate of a wall when its surface is within 2.5 skin of the wall's envelope
-  // (base + largest tooth height). Until the next refresh a grain moves by at most skin (skin/2
-  // since the pair-list reference, which was at most skin/2 from this refresh) and a wall by at
-  // most skin/2, so any other grain stays more than skin away from the wall: more than the
-  // search enlargement 0.5 dt |v_i - v_w|_1 whenever that is below skin (checked at use).
-  const double margin = 2.5 * skin;
+  // A grain is a candidate of a wall when its surface is within 3.5 skin of the wall's envelope
+  // (base + largest tooth height). Until the next refresh a grain moves by at most 2 skin (less
+  // than skin from the pair-list reference both at this refresh and later: the list is rebuilt,
+  // and the candidates refreshed, before any grain has moved by skin) and a wall by at most
+  // skin/2, so any other grain stays more than skin away from the wall: more than the search
+  // enlargement 0.5 dt |v_i - v_w|_1 whenever that is below skin (checked at use).
+  const double margin = 3.5 * skin;
   wall_cand_.clear();
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i)
@@ -713,14 +712,16 @@ void System::step_impl(const Law& law) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
   const auto t0 = Clock::now();
-  // Half kick and drift, fused with the Verlet-list displacement check (some grain moved by more
-  // than skin/2 since the last build).
-  int moved = 0;
+  // Half kick and drift, fused with the Verlet-list displacement check: the gap of a pair can
+  // have shrunk by at most |u_i| + |u_j| <= u_1 + u_2 (the two largest displacements since the
+  // last build) plus the travel of the periodic images, so the list stays valid while
+  // u_1 + u_2 + image travel < skin (Box::image_travel). (2 u_1, the usual bound, rebuilds
+  // earlier whenever one fast grain leads the others.)
+  bool moved = false;
   double vmax1 = -1;  // >= 0: the drift loop packed the grains for the pair kernel
   box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
   {
-    // Valid while 2 max|displacement| + image travel < skin (Box::image_travel).
-    const double lim = 0.5 * std::max(0.0, skin - box.image_travel), lim2 = lim * lim;
+    Top2 top;  // the two largest squared displacements
     const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
     const bool pz = box.periodic_z;
     double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
@@ -741,7 +742,7 @@ void System::step_impl(const Law& law) {
     const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
     double vm = 0;
     // One pass per grain: half kick, drift, wrap, displacement check, packing.
-#pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : vm) num_threads(threads_for(n))
+#pragma omp parallel for schedule(static) reduction(top2 : top) reduction(max : vm) num_threads(threads_for(n))
     for (std::size_t i = 0; i < n; ++i) {
       kick(i);
       double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
@@ -762,7 +763,7 @@ void System::step_impl(const Law& law) {
       const double dx = near_image(x - XR[i], lx, hx, true);
       const double dy = near_image(y - YR[i], ly, hy, true);
       const double dz = near_image(z - ZR[i], lz, hz, pz);
-      moved |= dx * dx + dy * dy + dz * dz > lim2 ? 1 : 0;
+      top.add(dx * dx + dy * dy + dz * dz);
       if (pack) {
         const double im = 0.5 * step * IM[i];
         PackedGrain& q = PK[i];
@@ -775,6 +776,7 @@ void System::step_impl(const Law& law) {
       }
     }
     if (pack) vmax1 = vm;
+    moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
   }
   for (auto& w : walls) {
     w.z_base += w.vz * dt;

@@ -129,9 +129,9 @@ class System {
   void compute_forces(const Law& law, double packed_vmax1 = -1);
   template <class Law>
   void step_impl(const Law& law);
-  /// moved: 1/0 = some grain has / none has moved by more than skin/2 since the last build
-  /// (computed by the caller), -1 = not known (computed here).
-  void rebuild_if_needed(bool force, int moved = -1);
+  /// Rebuilds the Verlet list when force or moved (the list is no longer valid: computed by the
+  /// caller, see step_impl).
+  void rebuild_if_needed(bool force, bool moved = false);
   void check_state() const;
   void build_transpose();
   bool refresh_wall_candidates();
