@@ -28,7 +28,8 @@
 #              poly grains, 4x that for 20000); 0: skip rows without one     [1]
 #   LE_COMPRESS, LE_SHEAR  poly-le/mono-le preparation: compression steps [20000] and shear
 #              steps before the checkpoint [50000 poly, 20000 mono] (e.g. a cheaper dense size
-#              scan: LE_COMPRESS=4000 LE_SHEAR=1000 NS="5000 20000 100000" in its own WORKDIR)
+#              scan: LE_COMPRESS=8000 LE_SHEAR=1000 NS="5000 20000 100000" in its own WORKDIR;
+#              4000 compression steps overlap too much at phi 0.658)
 #   SCAN       particle numbers of the size scan (compaction phase, see below) [""]
 #
 # Throughput columns: "p-steps/s wall" is particle-steps per second of wall-clock time (the

@@ -51,22 +51,23 @@ inline double dashpot_velocity(double v_half, double half_dt_over_m, double f, d
   return v_half + half_dt_over_m * ((1 + kDashpotBeta) * f - kDashpotBeta * f_old);
 }
 
-/// Half kick v += (h/m) f, w += (h/I) t of one grain; fused into the integrator's grain loops
-/// (one pass over the grains instead of two per half step).
-struct HalfKick {
-  double *vx, *vy, *vz, *wx, *wy, *wz;
-  const double *fx, *fy, *fz, *tx, *ty, *tz, *im, *ii;
-  double h;
-  explicit HalfKick(Particles& p, double h_)
-      : vx(p.vx.data()), vy(p.vy.data()), vz(p.vz.data()), wx(p.wx.data()), wy(p.wy.data()),
-        wz(p.wz.data()), fx(p.fx.data()), fy(p.fy.data()), fz(p.fz.data()), tx(p.tx.data()),
-        ty(p.ty.data()), tz(p.tz.data()), im(p.inv_mass.data()), ii(p.inv_inertia.data()), h(h_) {}
-  [[gnu::always_inline]] void operator()(std::size_t i) const {
+/// Half kick v += (h/m) f, w += (h/I) t of grains [0, n): element-wise, so it vectorises (restrict
+/// pointers, OpenMP simd) without changing any result. (A separate loop: fused into the drift and
+/// check loops, which do not vectorise, it was 20 % slower on a dilute column, docs/performance.md.)
+inline void half_kick(Particles& p, double h, int nt) {
+  const std::size_t n = p.size();
+  double *__restrict vx = p.vx.data(), *__restrict vy = p.vy.data(), *__restrict vz = p.vz.data();
+  double *__restrict wx = p.wx.data(), *__restrict wy = p.wy.data(), *__restrict wz = p.wz.data();
+  const double *__restrict fx = p.fx.data(), *__restrict fy = p.fy.data(), *__restrict fz = p.fz.data();
+  const double *__restrict tx = p.tx.data(), *__restrict ty = p.ty.data(), *__restrict tz = p.tz.data();
+  const double *__restrict im = p.inv_mass.data(), *__restrict ii = p.inv_inertia.data();
+#pragma omp parallel for simd schedule(static) num_threads(nt)
+  for (std::size_t i = 0; i < n; ++i) {
     const double a = im[i] * h, b = ii[i] * h;
     vx[i] += fx[i] * a, vy[i] += fy[i] * a, vz[i] += fz[i] * a;
     wx[i] += tx[i] * b, wy[i] += ty[i] * b, wz[i] += tz[i] * b;
   }
-};
+}
 
 /// Arrays and box constants of the pair kernel.
 struct PairGeo {
@@ -726,10 +727,10 @@ void System::step_impl(const Law& law) {
     const bool pz = box.periodic_z;
     double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
     const double* const YR = y_ref_.data();
+    half_kick(p, h, threads_for(n));
     double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
     double* const VX = p.vx.data();
     const double *const VY = p.vy.data(), *const VZ = p.vz.data();
-    const HalfKick kick(p, h);
     const Box bx = box;
     const double step = dt;
     // Also packs what the pair kernel reads (compute_forces): positions, radii and the
@@ -741,10 +742,8 @@ void System::step_impl(const Law& law) {
     double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
     const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
     double vm = 0;
-    // One pass per grain: half kick, drift, wrap, displacement check, packing.
 #pragma omp parallel for schedule(static) reduction(top2 : top) reduction(max : vm) num_threads(threads_for(n))
     for (std::size_t i = 0; i < n; ++i) {
-      kick(i);
       double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
       if (bx.lees_edwards) {
         // Crossing z: re-enters shifted by the image offset with vx changed by the image
@@ -804,14 +803,12 @@ void System::step_impl(const Law& law) {
       else if (w.side < 0) zhi = std::min(zhi, w.z_base);
       else bad = 1;  // not a valid side: the full check below
     }
+    half_kick(p, h, threads_for(n));
     const double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
     const double *const VX = p.vx.data(), *const VY = p.vy.data(), *const VZ = p.vz.data();
     const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
-    const HalfKick kick(p, h);
-    // One pass: the half kick and the scan.
 #pragma omp parallel for schedule(static) reduction(| : bad) num_threads(threads_for(n))
     for (std::size_t i = 0; i < n; ++i) {
-      kick(i);
       const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
       bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
     }
