@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #ifdef POLYSHEAR_HAVE_OPENMP
 #include <omp.h>
@@ -30,6 +31,18 @@ inline double near_image(double d, double L, double half, bool periodic) {
 }  // namespace
 
 namespace {
+/// The two largest values of a set (order-independent, so an OpenMP reduction of it gives the
+/// same result for every thread count).
+struct Top2 {
+  double a = 0, b = 0;  // a >= b
+  void add(double v) {
+    if (v > a) b = a, a = v;
+    else if (v > b) b = v;
+  }
+  void merge(const Top2& o) { add(o.a), add(o.b); }
+};
+#pragma omp declare reduction(top2 : Top2 : omp_out.merge(omp_in)) initializer(omp_priv = Top2{})
+
 /// Velocity of the dashpot at the force time t + dt, per component (contact_law.h, "Velocity of
 /// the dashpot"): v(t + dt/2) + (dt/2) [(1 + beta) a(t) - beta a(t - dt)], beta = kDashpotBeta,
 /// from the mid-step velocity v_half (m/s), dt/(2m) (s/kg) and the forces of the last two
@@ -39,7 +52,8 @@ inline double dashpot_velocity(double v_half, double half_dt_over_m, double f, d
 }
 
 /// Half kick v += (h/m) f, w += (h/I) t of grains [0, n): element-wise, so it vectorises (restrict
-/// pointers, OpenMP simd) without changing any result.
+/// pointers, OpenMP simd) without changing any result. (A separate loop: fused into the drift and
+/// check loops, which do not vectorise, it was 20 % slower on a dilute column, docs/performance.md.)
 inline void half_kick(Particles& p, double h, int nt) {
   const std::size_t n = p.size();
   double *__restrict vx = p.vx.data(), *__restrict vy = p.vy.data(), *__restrict vz = p.vz.data();
@@ -91,10 +105,13 @@ template <class Law>
   const double dy = near_image(pj.y - pi.y, g.ly, g.hly, true);
   double du = 0;  // Lees-Edwards: j's image k lz away in z is shifted by k le_off, moves at k le_vel
   if (g.le) {
+    // Only pairs through z = 0 / lz (k != 0) differ from the plain minimum image above.
     const double dzr = pj.z - pi.z, k = dzr > g.hlz ? 1.0 : (dzr < -g.hlz ? -1.0 : 0.0);
-    dx = pj.x - pi.x - k * g.le_off;
-    dx -= g.lx * std::floor(dx / g.lx + 0.5);
-    du = k * g.le_vel;  // v_i - (v_j - k le_vel)
+    if (k != 0) {
+      dx = pj.x - pi.x - k * g.le_off;
+      dx -= g.lx * std::floor(dx / g.lx + 0.5);
+      du = k * g.le_vel;  // v_i - (v_j - k le_vel)
+    }
   }
   const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
   const double dvx = pi.vx - pj.vx + du, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
@@ -152,6 +169,9 @@ void System::initialise() {
   hist_.clear();
   wall_contacts_.clear();
   fox_.clear(), foy_.clear(), foz_.clear();
+  pack_.clear();
+  id_.resize(n);
+  for (std::size_t s = 0; s < n; ++s) id_[s] = static_cast<int>(s);
   rebuild_if_needed(true);
   const double d0 = dissipated, w0 = wall_work;
   if (frictional()) compute_forces(FrictionalLaw(params));
@@ -160,22 +180,12 @@ void System::initialise() {
   if (!failure_.empty()) throw RuntimeFailure("initial state: " + failure_);
 }
 
-void System::rebuild_if_needed(bool force, int moved) {
+void System::rebuild_if_needed(bool force, bool moved) {
   const std::size_t n = p.size();
-  if (!force && moved == 0) return;
-  if (!force && moved < 0) {
-    const double lim = 0.5 * std::max(0.0, skin - box.image_travel), lim2 = lim * lim;
-    int need = 0;
-    const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
-    const bool pz = box.periodic_z;
-#pragma omp parallel for schedule(static) reduction(| : need) num_threads(threads_for(n))
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dx = near_image(p.x[i] - x_ref_[i], lx, hx, true);
-      const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
-      const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, pz);
-      need |= dx * dx + dy * dy + dz * dz > lim2 ? 1 : 0;
-    }
-    if (!need) return;
+  if (!force && !moved) return;
+  if (sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0) {
+    const std::vector<int> ns = sort_storage();
+    if (frictional() && !hist_.empty()) renumber_pairs(ns);
   }
   PairList fresh;
   fresh.j.reserve(pairs_.size());  // size hint for build_pairs
@@ -224,6 +234,74 @@ void System::rebuild_if_needed(bool force, int moved) {
   blk_threads_ = -1;
 }
 
+std::vector<int> System::sort_storage() {
+  const std::size_t n = p.size();
+  const std::vector<int> perm = spatial_order(p, box);
+  std::vector<int> ns(n);
+  for (std::size_t s = 0; s < n; ++s) ns[static_cast<std::size_t>(perm[s])] = static_cast<int>(s);
+  auto permute = [&](auto& v) {
+    if (v.size() != n) return;  // not in use (e.g. before the first evaluation)
+    std::remove_reference_t<decltype(v)> t(n);
+    for (std::size_t s = 0; s < n; ++s) t[s] = v[static_cast<std::size_t>(perm[s])];
+    v.swap(t);
+  };
+  for (auto* v : p.arrays()) permute(*v);
+  permute(fox_), permute(foy_), permute(foz_);
+  permute(pack_);
+  permute(id_);
+  for (auto& w : wall_contacts_) w.i = ns[static_cast<std::size_t>(w.i)];
+  std::sort(wall_contacts_.begin(), wall_contacts_.end(),
+            [](const WallContact& a, const WallContact& b) { return a.before(b); });
+  wall_cand_valid_ = false;
+  return ns;
+}
+
+void System::renumber_pairs(const std::vector<int>& ns) {
+  const std::size_t n = p.size(), np = pairs_.size();
+  // (new i, new j, old pair) with i < j, counting-sorted by i, rows sorted by j.
+  struct E {
+    int j, k;
+  };
+  std::vector<int> start(n + 1, 0);
+  std::vector<int> lo(np);
+  std::vector<E> e(np);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int kk = pairs_.start[i]; kk < pairs_.start[i + 1]; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      const int a = ns[i], b = ns[static_cast<std::size_t>(pairs_.j[k])];
+      lo[k] = std::min(a, b);
+      e[k] = {std::max(a, b), kk};
+      ++start[static_cast<std::size_t>(lo[k]) + 1];
+    }
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  std::vector<E> rows(np);
+  for (std::size_t k = 0; k < np; ++k) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(lo[k])]++)] = e[k];
+  std::vector<int> j(np);
+  std::vector<double> h(3 * np), d(np);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::sort(rows.begin() + start[i], rows.begin() + start[i + 1], [](const E& a, const E& b) { return a.j < b.j; });
+    for (int q = start[i]; q < start[i + 1]; ++q) {
+      const auto u = static_cast<std::size_t>(q), k = static_cast<std::size_t>(rows[u].k);
+      j[u] = rows[u].j;
+      d[u] = pair_delta_[k];
+      for (int c = 0; c < 3; ++c) h[3 * u + c] = hist_[3 * k + c];
+    }
+  }
+  pairs_.start.swap(start), pairs_.j.swap(j);
+  hist_.swap(h), pair_delta_.swap(d);
+}
+
+Particles System::particles() const {
+  Particles q = p;
+  if (id_.size() != p.size()) return q;
+  auto src = const_cast<Particles&>(p).arrays();
+  auto dst = q.arrays();
+  for (std::size_t a = 0; a < src.size(); ++a)
+    for (std::size_t s = 0; s < id_.size(); ++s) (*dst[a])[static_cast<std::size_t>(id_[s])] = (*src[a])[s];
+  return q;
+}
+
 void System::build_transpose() {
   const std::size_t n = p.size();
   tr_start_.assign(n + 1, 0);
@@ -240,12 +318,13 @@ bool System::refresh_wall_candidates() {
   for (std::size_t w = 0; w < walls.size() && !moved; ++w)
     moved = std::abs(walls[w].z_base - wall_cand_z_[w]) > 0.5 * skin;
   if (wall_cand_valid_ && !moved) return true;
-  // A grain is a candidate of a wall when its surface is within 2.5 skin of the wall's envelope
-  // (base + largest tooth height). Until the next refresh a grain moves by at most skin (skin/2
-  // since the pair-list reference, which was at most skin/2 from this refresh) and a wall by at
-  // most skin/2, so any other grain stays more than skin away from the wall: more than the
-  // search enlargement 0.5 dt |v_i - v_w|_1 whenever that is below skin (checked at use).
-  const double margin = 2.5 * skin;
+  // A grain is a candidate of a wall when its surface is within 3.5 skin of the wall's envelope
+  // (base + largest tooth height). Until the next refresh a grain moves by at most 2 skin (less
+  // than skin from the pair-list reference both at this refresh and later: the list is rebuilt,
+  // and the candidates refreshed, before any grain has moved by skin) and a wall by at most
+  // skin/2, so any other grain stays more than skin away from the wall: more than the search
+  // enlargement 0.5 dt |v_i - v_w|_1 whenever that is below skin (checked at use).
+  const double margin = 3.5 * skin;
   wall_cand_.clear();
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i)
@@ -497,7 +576,8 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
     std::size_t i = 0;
     while (static_cast<std::size_t>(PS[i + 1]) <= fail_k) ++i;
     std::ostringstream m;
-    m << "overlap " << pair_delta_[fail_k] << " m between particles " << i << " and " << pairs_.j[fail_k]
+    m << "overlap " << pair_delta_[fail_k] << " m between particles " << id(i) << " and "
+      << id(static_cast<std::size_t>(pairs_.j[fail_k]))
       << " exceeds " << kMaxOverlapFraction << " of the smaller radius";
     failure_ = m.str();
   }
@@ -570,7 +650,7 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
         wall_scratch_.push_back(wc);
         if (t.delta > kMaxOverlapFraction * R[i] && failure_.empty()) {
           std::ostringstream m;
-          m << "overlap " << t.delta << " m between particle " << i << " and wall " << wi
+          m << "overlap " << t.delta << " m between particle " << id(i) << " and wall " << wi
             << " exceeds " << kMaxOverlapFraction << " of its radius";
           failure_ = m.str();
         }
@@ -612,13 +692,13 @@ void System::check_state() const {
                       : !std::isfinite(p.wx[i] + p.wy[i] + p.wz[i]) ? "angular velocity"
                                                                     : "position";
       std::ostringstream m;
-      m << "step " << step_count << ": particle " << i << ": " << q << " is not finite";
+      m << "step " << step_count << ": particle " << id(i) << ": " << q << " is not finite";
       throw RuntimeFailure(m.str());
     }
     for (std::size_t w = 0; w < walls.size(); ++w)
       if (walls[w].side * (p.z[i] - walls[w].z_base) <= 0) {
         std::ostringstream m;
-        m << "step " << step_count << ": particle " << i << ": position z = " << p.z[i]
+        m << "step " << step_count << ": particle " << id(i) << ": position z = " << p.z[i]
           << " m has left the cell through wall " << w << " (base z = " << walls[w].z_base << " m)";
         throw RuntimeFailure(m.str());
       }
@@ -633,14 +713,16 @@ void System::step_impl(const Law& law) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
   const auto t0 = Clock::now();
-  // Half kick and drift, fused with the Verlet-list displacement check (some grain moved by more
-  // than skin/2 since the last build).
-  int moved = 0;
+  // Half kick and drift, fused with the Verlet-list displacement check: the gap of a pair can
+  // have shrunk by at most |u_i| + |u_j| <= u_1 + u_2 (the two largest displacements since the
+  // last build) plus the travel of the periodic images, so the list stays valid while
+  // u_1 + u_2 + image travel < skin (Box::image_travel). (2 u_1, the usual bound, rebuilds
+  // earlier whenever one fast grain leads the others.)
+  bool moved = false;
   double vmax1 = -1;  // >= 0: the drift loop packed the grains for the pair kernel
   box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
   {
-    // Valid while 2 max|displacement| + image travel < skin (Box::image_travel).
-    const double lim = 0.5 * std::max(0.0, skin - box.image_travel), lim2 = lim * lim;
+    Top2 top;  // the two largest squared displacements
     const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
     const bool pz = box.periodic_z;
     double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
@@ -660,7 +742,7 @@ void System::step_impl(const Law& law) {
     double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
     const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
     double vm = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved) reduction(max : vm) num_threads(threads_for(n))
+#pragma omp parallel for schedule(static) reduction(top2 : top) reduction(max : vm) num_threads(threads_for(n))
     for (std::size_t i = 0; i < n; ++i) {
       double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
       if (bx.lees_edwards) {
@@ -680,7 +762,7 @@ void System::step_impl(const Law& law) {
       const double dx = near_image(x - XR[i], lx, hx, true);
       const double dy = near_image(y - YR[i], ly, hy, true);
       const double dz = near_image(z - ZR[i], lz, hz, pz);
-      moved |= dx * dx + dy * dy + dz * dz > lim2 ? 1 : 0;
+      top.add(dx * dx + dy * dy + dz * dz);
       if (pack) {
         const double im = 0.5 * step * IM[i];
         PackedGrain& q = PK[i];
@@ -693,6 +775,7 @@ void System::step_impl(const Law& law) {
       }
     }
     if (pack) vmax1 = vm;
+    moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
   }
   for (auto& w : walls) {
     w.z_base += w.vz * dt;
@@ -805,6 +888,7 @@ void System::save(std::ostream& os) const {
   put_vec(os, x_ref_), put_vec(os, y_ref_), put_vec(os, z_ref_);
   put_vec(os, wall_contacts_);
   put_vec(os, fox_), put_vec(os, foy_), put_vec(os, foz_);
+  put(os, sort_every), put_vec(os, id_);
 }
 
 void System::load(std::istream& is) {
@@ -829,6 +913,8 @@ void System::load(std::istream& is) {
   get_vec(is, x_ref_), get_vec(is, y_ref_), get_vec(is, z_ref_);
   get_vec(is, wall_contacts_);
   get_vec(is, fox_), get_vec(is, foy_), get_vec(is, foz_);
+  sort_every = get<int>(is), get_vec(is, id_);
+  if (id_.size() != p.size()) throw RuntimeFailure("checkpoint: corrupt grain-slot map");
   failure_.clear();
   build_transpose();
   wall_cand_valid_ = false;
