@@ -10,9 +10,11 @@
 #   not run); PROFILE=smoke: a check of the script (about 10 minutes, two D3 compactions);
 #   PROFILE=steady: the issue's stability matrix sheared to steady state (mu_p {1e-4, 0.9} x
 #   e_n {0.1, 0.99} x {mono 200 grains, 10:1 D3 1500 grains} x I {1e-3, 1}: strain 10 at I = 1,
-#   2 at I = 1e-3; kappa 1e4 at I = 1, 1e3 at I = 1e-3; about 2-3 CPU-hours, most of it the four
-#   10:1 runs at I = 1e-3). Its summary adds steady-extract's verdict (steady, plateau start,
-#   n_eff) for every run.
+#   2 (mono) and 1 (10:1) at I = 1e-3 (STRAIN_I1 replaces the 10); kappa 1e4 at I = 1, 1e3 at I = 1e-3; dt = t_c/50, but
+#   t_c/20 for the 10:1 mix at e_n = 0.99 (DT_FRAC_ELASTIC_D3); about 2-3 CPU-hours, most of it
+#   the four 10:1 runs at I = 1e-3, 30 CPU-minutes per strain at e_n = 0.1). Its summary adds
+#   steady-extract's verdict (steady, plateau start, n_eff; --min-n-eff 8 as the quick
+#   profile) for every run.
 #
 # 1. Numerical stability at the extremes: mu_p in {1e-4, 0.9} x e_n in {0.1, 0.99} x size ratio
 #    {1 (mono, 2 cm), 10 (D3, eta = 2, [1, 10] cm)} x inertial number I (IS_MONO, IS_D3). Each run
@@ -61,8 +63,8 @@ case $PROFILE in
     N_EXT=200; N_D3=1500; D3_BOX="--lx 0.22 --ly 0.22 --margin 0.05"
     N_MU=900; MU_BOX="--lx 0.16 --ly 0.16"
     IS_MONO="1 1e-3"; IS_MONO_E01=""; IS_D3="1 1e-3"; ENS_D3="0.1 0.99"; IS_MU=""
-    KAPPA_D3_LOW=${KAPPA_D3_LOW:-1e3}
-    strain_of() { awk -v I="$1" 'BEGIN { print (I >= 0.5) ? 10.0 : 2.0 }'; } ;;
+    KAPPA_D3_LOW=${KAPPA_D3_LOW:-1e3}; DT_FRAC_ELASTIC_D3=${DT_FRAC_ELASTIC_D3:-0.05}
+    strain_of() { awk -v I="$1" -v size="${3:-}" -v s1="${STRAIN_I1:-10}" 'BEGIN { print (I >= 0.5) ? s1 : (size == "d3") ? 1.0 : 2.0 }'; } ;;
   full)
     N_EXT=2000; N_D3=16000; D3_BOX=""
     N_MU=4000; MU_BOX="--lx 0.3 --ly 0.3"
@@ -162,7 +164,8 @@ case " $CASES " in *" ext "*)
   for I in $IS_D3; do
     case " $SIZES " in *" d3 "*)
       for mu in $MUS; do for en in $ENS_D3; do
-        run_case "ext-d3-I$I-mu$mu-en$en" "$(gen d3 $N_D3)" "$I" "$mu" "$en" "$(kappa_ext_d3 "$I")" "$(strain_of "$I" ext)" "$D3_BOX"
+        dtf=""; if [ -n "${DT_FRAC_ELASTIC_D3:-}" ] && awk -v e="$en" 'BEGIN { exit !(e >= 0.9) }'; then dtf="--dt-frac $DT_FRAC_ELASTIC_D3"; fi
+        run_case "ext-d3-I$I-mu$mu-en$en" "$(gen d3 $N_D3)" "$I" "$mu" "$en" "$(kappa_ext_d3 "$I")" "$(strain_of "$I" ext d3)" "$D3_BOX $dtf"
       done; done ;;
     esac
   done ;;
@@ -176,7 +179,7 @@ verdicts() {  # steady-extract's plateau of every finished run -> OUT/steady.tsv
   printf 'case\tsteady\tplateau_start\tn_eff\tphi_s\tphi_s_err\tmu_eff\tmu_eff_err\tZ_c\tsigma_n_over_P\n' >"$OUT/steady.tsv"
   for done in "$OUT"/*.done; do
     local name; name=$(basename "$done" .done)
-    "$BIN/steady-extract" "$OUT/$name.tsv" 2>/dev/null | awk -F'\t' -v name="$name" -v P=$P '
+    "$BIN/steady-extract" --min-n-eff 8 "$OUT/$name.tsv" 2>/dev/null | awk -F'\t' -v name="$name" -v P=$P '
       /^#/ {next} !hdr {for (k=1;k<=NF;k++) c[$k]=k; hdr=1; next}
       { printf "%s\t%s\t%.3g\t%.3g\t%.4g\t%.2g\t%.4g\t%.2g\t%.3g\t%.3g\n", name, $c["steady"], $c["plateau_start"], $c["n_eff"],
                $c["phi_s"], $c["phi_s_err"], $c["mu_eff"], $c["mu_eff_err"], $c["Z_c"], $c["sigma_n"]/P }' >>"$OUT/steady.tsv" \

@@ -26,16 +26,27 @@ void require(bool ok, const std::string& msg) {
   if (!ok) throw UsageError(msg);
 }
 
+// Overlap, relative to d_min, of two largest grains approaching at v and squeezing a smallest
+// one (docs/shear-sim.md, "Collision overlap"): (v/2) sqrt(m_max/k_n) / d_min, with k_n from --kn,
+// else kappa P d_aw (kappa default 1e4, as the scene).
+double impact_overlap(const ShearCellConfig& c, double v) {
+  const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
+  const double kn = std::isfinite(c.kn) ? c.kn
+                                        : (std::isfinite(c.kappa) ? c.kappa : 1e4) * c.pressure *
+                                              volume_weighted_diameter(c.diameters);
+  return 0.5 * v * std::sqrt(c.density * volume_of(*mx) / kn) / *mn;
+}
+
 }  // namespace
 
 double collision_overlap_estimate(const ShearCellConfig& c) {
-  const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
-  double kn = c.kn;
-  if (!std::isfinite(kn)) {
-    kn = (std::isfinite(c.kappa) ? c.kappa : 1e4) * c.pressure * volume_weighted_diameter(c.diameters);
-  }
-  const double m_max = c.density * volume_of(*mx);
-  return 0.5 * c.rate * *mx * std::sqrt(m_max / kn) / *mn;
+  return impact_overlap(c, c.rate * *std::max_element(c.diameters.begin(), c.diameters.end()));
+}
+
+double compaction_approach_speed(const ShearCellConfig& c) {
+  const double u = std::sqrt(c.pressure / c.density);
+  const double e = impact_overlap(c, 4 * u);  // plate at 2u; a grain it meets leaves at 2 x 2u
+  return e > kMaxApproachOverlapEstimate ? u * kMaxApproachOverlapEstimate / e : u;
 }
 
 double collision_omega(const ShearCellConfig &c) {
@@ -242,8 +253,8 @@ void ShearCell::build() {
   plate_mass_ = std::max(plate_mass_, modulus_ * area / h_dense * std::pow(20 * sys_.dt, 2));
   servo_tau_ = std::sqrt(plate_mass_ * h_dense / (modulus_ * area));
   servo_margin_ = servo_tau_ / tc_aw;
-  v_approach_ = std::sqrt(cfg_.pressure / cfg_.density);
-  v_max_ = 4 * v_approach_;
+  v_approach_ = compaction_approach_speed(cfg_);
+  v_max_ = 4 * std::sqrt(cfg_.pressure / cfg_.density);
   // Compaction time limit: 100 inertial traversals of the initial column.
   compaction_limit_ = 100 * col / v_approach_ + 1000 * compaction_tau();
   // Shear schedule in steps.
@@ -363,7 +374,8 @@ void ShearCell::set_plate_velocity() {
       1.0, sys_.dt / (10 * (phase_ == Phase::kCompaction ? compaction_tau() : servo_tau_)));
   sigma_ema_ += a * (sigma - sigma_ema_);
   // Approach (docs/shear-sim.md): while the gap is dilute (solid fraction of the gap below 0.45)
-  // the plate sweeps the column down at the inertial speed sqrt(P/rho) (twice that below 0.35).
+  // the plate sweeps the column down at the inertial speed sqrt(P/rho) (twice that below 0.35),
+  // lowered for soft wide mixes by compaction_approach_speed().
   const double phi_gap = solid_volume_ / (A * H);
   // The approach also ends when the plate already carries the target stress (a column that
   // jams below 0.45). The servo then starts from rest: entering it at the approach speed, a plate

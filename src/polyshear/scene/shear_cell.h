@@ -65,6 +65,16 @@ void validate(const ShearCellConfig& c);
 /// with I_max = rate d_max sqrt(rho/P) and kappa_max = k_n/(P d_max). Dimensionless.
 double collision_overlap_estimate(const ShearCellConfig& c);
 
+/// Plate speed of the compaction's approach (m/s): sqrt(P/rho), lowered so that the collision
+/// overlap estimate of the approach stays at most kMaxApproachOverlapEstimate. While the gap is
+/// dilute the plate moves at twice this speed, and a grain it meets leaves at twice the plate's
+/// speed, so grains meet at up to v = 4 u; the estimate is that of collision_overlap_estimate()
+/// with rate d_max replaced by v: E_a = (v/2) sqrt(m_max/k_n)/d_min. Without the cap a 10:1 mix at
+/// kappa = 1e3 (E_a = 0.55) blew up in one of three compactions at e_n = 0.99 (docs/validation.md).
+double compaction_approach_speed(const ShearCellConfig& c);
+/// The cap of compaction_approach_speed() on its collision overlap estimate (dimensionless).
+inline constexpr double kMaxApproachOverlapEstimate = 0.1;
+
 /// The refusal bound on collision_overlap_estimate(): the blow-up check of the DEM stops a run
 /// whose overlap exceeds half the smaller radius, i.e. 1/4 of the smaller diameter.
 inline constexpr double kMaxCollisionOverlapEstimate = 0.25;
