@@ -14,8 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "polyshear/core/errors.h"
 #include "polyshear/core/rng.h"
 #include "polyshear/dem/system.h"
+#include "polyshear/scene/le_box.h"
+#include "polyshear/scene/shear_cell.h"
 #include "support.h"
 
 using namespace polyshear;
@@ -280,6 +283,28 @@ TEST_SUITE("cli/shear-sim-le") {
     REQUIRE(d.status == 0);
     // The interrupted run's rows followed by the resumed run's rows (it re-prints every row).
     CHECK(data_lines(d.out) == data_lines(a.out));
+  }
+
+  TEST_CASE("LE: the collision-overlap bound (omega <= 0.05 d_max/d_min) refuses just above, runs below") {
+    // omega_L = rate d_max^(3/2) sqrt(rho/kn) depends on rate and kn only (no pressure): the box
+    // has the cell's bound (docs/extremes.md, bound 2). 1000 grains of 2 cm, kn = 2e4 N/m:
+    // omega_L = 1.0e-3 s x rate, the bound at rate = 50/s.
+    scene::LeBoxConfig c;
+    c.diameters.assign(1000, 0.02);
+    c.kn = 2e4, c.phi = 0.58, c.strain = 1;
+    const double per_rate = 0.02 * std::sqrt(0.02) * std::sqrt(c.density / c.kn);
+    c.rate = 1.01 * scene::kMaxCollisionOmegaLargest / per_rate;
+    try {
+      scene::validate(c);
+      FAIL("accepted omega_L = 1.01 of the bound");
+    } catch (const UsageError &e) {
+      const std::string msg = e.what();
+      CHECK(msg.find("--rate") != std::string::npos);
+      CHECK(msg.find("omega") != std::string::npos);
+      CHECK(msg.find("--kn to at least") != std::string::npos);
+    }
+    c.rate = 0.99 * scene::kMaxCollisionOmegaLargest / per_rate;
+    CHECK_NOTHROW(scene::validate(c));
   }
 
   TEST_CASE("LE: bad inputs exit 2 and name the flag") {

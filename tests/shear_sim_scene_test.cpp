@@ -266,27 +266,73 @@ TEST_SUITE("unit/shear-sim") {
     }
     c.dt_frac = 0.02;
     CHECK_NOTHROW(validate(c));
-    // omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) (d_max/d_min): mono at I = 1, kappa = 1e2 is
-    // 0.1.
+    // omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) (d_max/d_min); mono at I = 0.9, kappa = 1e2:
+    // 0.09.
     ShearCellConfig m;
     m.diameters.assign(10, 0.02);
     m.pressure = 1000, m.kappa = 100, m.strain = 1;
-    m.rate = 0.9 * std::sqrt(m.pressure / m.density) / 0.02; // omega = 0.09: no warning
+    m.rate = 0.9 * std::sqrt(m.pressure / m.density) / 0.02;
     CHECK(collision_omega(m) == approx_rel(0.09).epsilon(1e-12));
+    CHECK(collision_omega_largest(m) == approx_rel(0.09).epsilon(1e-12)); // d_max/d_min = 1
     const auto count = [](const std::vector<std::string>& ws, const char* what) {
       return std::count_if(ws.begin(), ws.end(), [&](const std::string& x) { return x.find(what) != std::string::npos; });
     };
+    // The warning band: omega_L in (0.0125, 0.05] warns and runs.
+    m.rate *= 0.0124 / 0.09;
     CHECK(count(warnings(m), "omega") == 0);
-    m.rate *= 2; // omega = 0.18
+    m.rate *= 0.0126 / 0.0124;
     CHECK(count(warnings(m), "omega") == 1);
-    CHECK_NOTHROW(validate(m)); // a warning, not a refusal (E = 0.065 < 0.25)
+    CHECK_NOTHROW(validate(m));
+    m.rate *= 0.0499 / 0.0126;
+    CHECK(count(warnings(m), "omega") == 1);
+    CHECK_NOTHROW(validate(m)); // a warning, not a refusal
     // Equal spheres crystallise in the cell (docs/validation.md): warned; a 10 % spread is not.
     CHECK(count(warnings(m), "crystallise") == 1);
     for (std::size_t k = 0; k < m.diameters.size(); ++k) m.diameters[k] = 0.018 + 0.004 * double(k) / 9.0;
-    m.rate /= 4;
-    CHECK(warnings(m).empty()); // d_max/d_min = 1.22, omega about 0.06
+    m.rate /= 8;
+    CHECK(warnings(m).empty()); // d_max/d_min = 1.22, omega_L about 0.007
     m.diameters.back() = 0.0215; // d_max/d_min = 1.19
     CHECK(count(warnings(m), "crystallise") == 1);
+  }
+
+  TEST_CASE("up-front refusal: omega above 0.05 d_max/d_min is refused, just below it runs") {
+    // docs/extremes.md, bound 2: the largest overlap is up to ~4 omega_L = 4 omega d_min/d_max of the
+    // smallest diameter; the cell refuses omega_L > 0.05 (mono, a 3.16:1 mix), naming the flags,
+    // d_max/d_min, the bound and the smallest kappa that would pass.
+    for (double ratio : {1.0, 3.16}) {
+      CAPTURE(ratio);
+      ShearCellConfig c;
+      for (int k = 0; k < 20; ++k) c.diameters.push_back(0.02 * std::pow(ratio, double(k) / 19.0));
+      c.pressure = 1000, c.kappa = 1000, c.strain = 1;
+      c.rate = 1.0; // omega_L scales as rate: set it to 1.01 and 0.99 of the bound
+      const double per_rate = collision_omega_largest(c);
+      CHECK(collision_omega(c) == approx_rel(per_rate * ratio).epsilon(1e-12));
+      c.rate = 1.01 * kMaxCollisionOmegaLargest / per_rate;
+      try {
+        validate(c);
+        FAIL("accepted omega_L = 1.01 of the bound");
+      } catch (const UsageError &e) {
+        const std::string msg = e.what();
+        MESSAGE(msg);
+        CHECK(msg.find("--rate") != std::string::npos);
+        CHECK(msg.find("--kappa") != std::string::npos);
+        const auto after = [&](const std::string &key) {
+          const auto pos = msg.find(key);
+          REQUIRE(pos != std::string::npos);
+          return std::stod(msg.substr(pos + key.size()));
+        };
+        CHECK(after("(d_max/d_min = ") == approx_rel(c.diameters.back() / c.diameters.front()).epsilon(1e-9));
+        CHECK(after("exceeds the bound ") == approx_rel(kMaxCollisionOmegaLargest).epsilon(1e-12));
+        CHECK(msg.find("bound 0.05 d_max/d_min") != std::string::npos);
+        // the smallest kappa that passes: kappa (omega_L / bound)^2 = 1000 x 1.01^2
+        CHECK(after("--kappa to at least ") == approx_rel(1000 * 1.01 * 1.01).epsilon(1e-9));
+      }
+      ShearCellConfig k = c;
+      k.kappa = 1000 * 1.01 * 1.01 * 1.0001; // that kappa passes
+      CHECK_NOTHROW(validate(k));
+      c.rate = 0.99 * kMaxCollisionOmegaLargest / per_rate;
+      CHECK_NOTHROW(validate(c));
+    }
   }
 
   TEST_CASE("--no-slip-compensation: the plate moves at exactly rate H(t)") {

@@ -26,33 +26,43 @@ void require(bool ok, const std::string& msg) {
   if (!ok) throw UsageError(msg);
 }
 
+/// The normal stiffness of a configuration (N/m): --kn, or kappa P d_aw (kappa default 1e4).
+double effective_kn(const ShearCellConfig &c) {
+  if (std::isfinite(c.kn)) return c.kn;
+  return (std::isfinite(c.kappa) ? c.kappa : 1e4) * c.pressure * volume_weighted_diameter(c.diameters);
+}
+
+/// d_max/d_min of the grains (1 when there are none).
+double size_ratio(const ShearCellConfig &c) {
+  if (c.diameters.empty()) return 1.0;
+  const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
+  return *mx / *mn;
+}
+
 }  // namespace
 
 double collision_overlap_estimate(const ShearCellConfig& c) {
   const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
-  double kn = c.kn;
-  if (!std::isfinite(kn)) {
-    kn = (std::isfinite(c.kappa) ? c.kappa : 1e4) * c.pressure * volume_weighted_diameter(c.diameters);
-  }
   const double m_max = c.density * volume_of(*mx);
-  return 0.5 * c.rate * *mx * std::sqrt(m_max / kn) / *mn;
+  return 0.5 * c.rate * *mx * std::sqrt(m_max / effective_kn(c)) / *mn;
 }
 
 double collision_omega(const ShearCellConfig &c) {
   return collision_overlap_estimate(c) / (0.5 * std::sqrt(std::numbers::pi / 6));
 }
 
+double collision_omega_largest(const ShearCellConfig &c) { return collision_omega(c) / size_ratio(c); }
+
 std::vector<std::string> warnings(const ShearCellConfig &c) {
   std::vector<std::string> w;
-  const double om = collision_omega(c);
-  if (om > kWarnCollisionOmega)
-    w.push_back(
-        "--rate, --kappa/--kn: collision overlap number omega = I_cw kappa^(-1/2) "
-        "(d_max/d_aw)^(3/2) "
-        "(d_max/d_min) = " +
-        num(om) + " exceeds " + num(kWarnCollisionOmega) +
-        ": overlaps beyond 5 % of the smallest diameter are likely (docs/extremes.md, bound 2); "
-        "lower --rate or raise --kappa for accurate results");
+  const double oml = collision_omega_largest(c), ratio = size_ratio(c);
+  if (oml > kWarnCollisionOmegaLargest)
+    w.push_back("--rate, --kappa/--kn: collision overlap number omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) "
+                "(d_max/d_min) = " +
+                num(oml * ratio) + " exceeds " + num(kWarnCollisionOmegaLargest) + " d_max/d_min = " +
+                num(kWarnCollisionOmegaLargest * ratio) + " (d_max/d_min = " + num(ratio) +
+                "): overlaps beyond 5 % of the smallest diameter are likely (docs/extremes.md, bound 2); "
+                "lower --rate or raise --kappa for accurate results");
   if (!c.diameters.empty()) {
     const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
     if (*mx / *mn < kWarnNearMonodisperse)
@@ -93,7 +103,23 @@ void validate(const ShearCellConfig& c) {
                                              "; valid range [10, 1e9] (softer grains overlap by more than d/10)");
   }
   {
+    // Collision overlap (docs/extremes.md, bound 2): omega <= 0.05 d_max/d_min (the largest grains'
+    // collision number omega_L <= 0.05), and the sandwich estimate E <= 0.25 (stricter only for
+    // d_max/d_min > 13.8). Both scale as rate / sqrt(k_n): the message gives the largest rate and
+    // the smallest stiffness that pass both.
+    const double oml = collision_omega_largest(c), ratio = size_ratio(c);
     const double e = collision_overlap_estimate(c);
+    const double over = std::max(oml / kMaxCollisionOmegaLargest, e / kMaxCollisionOverlapEstimate);
+    const double kn = effective_kn(c), kappa = kn / (c.pressure * volume_weighted_diameter(c.diameters));
+    require(oml <= kMaxCollisionOmegaLargest,
+            "--rate, --kappa/--kn: collision overlap number omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) "
+            "(d_max/d_min) = " +
+                num(oml * ratio) + " exceeds the bound " + num(kMaxCollisionOmegaLargest) + " d_max/d_min = " +
+                num(kMaxCollisionOmegaLargest * ratio) + " (d_max/d_min = " + num(ratio) +
+                " of the grains; docs/extremes.md, bound 2): the largest overlaps would reach the blow-up "
+                "check (a quarter of the smallest diameter); lower --rate to at most " +
+                num(c.rate / over) + " 1/s or raise --kappa to at least " + num(kappa * over * over) +
+                " (--kn to at least " + num(kn * over * over) + " N/m)");
     require(e <= kMaxCollisionOverlapEstimate,
             "--rate, --kappa/--kn: estimated collision overlap (rate d_max/2) sqrt(m_max/kn) = " + num(e) +
                 " of the smallest diameter exceeds the blow-up bound " + num(kMaxCollisionOverlapEstimate) +

@@ -71,20 +71,36 @@ inline constexpr double kMaxCollisionOverlapEstimate = 0.25;
 
 /// Collision overlap number of docs/extremes.md (bound 2), dimensionless:
 ///   omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) (d_max/d_min),   I_cw = rate d_aw sqrt(rho/P),
-/// = collision_overlap_estimate() / ((1/2) sqrt(pi/6)). The largest overlap of a run at I = 1 was
-/// 0.2-2.1 omega (measured); the refusal bound kMaxCollisionOverlapEstimate is omega = 0.69.
+/// = collision_overlap_estimate() / ((1/2) sqrt(pi/6)). Depends on rate, k_n, rho and the GSD only
+/// (P cancels), so it applies to the Lees-Edwards box as well.
 double collision_omega(const ShearCellConfig &c);
 
-/// Above this omega, overlaps beyond 5 % of the smallest diameter are likely: a warning, not a
-/// refusal (docs/extremes.md, bound 2).
-inline constexpr double kWarnCollisionOmega = 0.1;
+/// The same without the sandwich factor d_max/d_min: the collision number of the largest grains,
+///   omega_L = omega d_min/d_max = I_max kappa_max^(-1/2) = rate d_max^(3/2) sqrt(rho/k_n),
+/// with I_max = rate d_max sqrt(rho/P), kappa_max = k_n/(P d_max). Two largest grains meeting at
+/// the shear velocity difference rate d_max overlap by sqrt(pi/12) omega_L d_max. The measured
+/// largest overlap of every run at I >= 0.25 (mono, 3.16:1 and 10:1 GSDs, kappa 1e2 ... 1e4,
+/// e_n 0.05 ... 0.99) was 1.2-3.7 omega_L of the smallest diameter, whatever d_max/d_min
+/// (docs/extremes.md, bound 2): omega_L, not omega, predicts the overlap across GSDs.
+double collision_omega_largest(const ShearCellConfig &c);
+
+/// Refusal bound on omega_L (exit 2), i.e. omega <= 0.05 d_max/d_min: at omega_L = 0.05 the
+/// largest overlaps expected (up to ~4 omega_L) reach 0.2 of the smallest diameter, close to the
+/// blow-up check (0.25); runs blew up from omega_L = 0.055 (D3_e2_r3, e_n = 0.99, I = 1,
+/// kappa = 1e3) and mono reached 0.21 at omega_L = 0.1 (docs/extremes.md, bound 2). The profiles'
+/// largest omega_L is 0.047 (smoke, D3_e2_r3 at I = 0.8, kappa = 1e3).
+inline constexpr double kMaxCollisionOmegaLargest = 0.05;
+
+/// Above this omega_L (a quarter of the refusal bound), overlaps beyond 5 % of the smallest
+/// diameter are likely: a warning, not a refusal (docs/extremes.md, bound 2).
+inline constexpr double kWarnCollisionOmegaLargest = 0.0125;
 
 /// d_max/d_min below which the cell warns that equal spheres crystallise under shear (measured:
 /// 1.0 orders within a few strains at I = 0.03, 1.22 does not; docs/validation.md).
 inline constexpr double kWarnNearMonodisperse = 1.2;
 
 /// Warnings for a valid configuration (one sentence each, naming the flags), for the tool to print
-/// on stderr: the collision overlap number above kWarnCollisionOmega; a near-monodisperse GSD
+/// on stderr: the collision number omega_L above kWarnCollisionOmegaLargest; a near-monodisperse GSD
 /// (d_max/d_min < kWarnNearMonodisperse), which crystallises in the cell.
 std::vector<std::string> warnings(const ShearCellConfig &c);
 
