@@ -95,8 +95,21 @@ struct FrictionalLaw {
 
   /// Force on i (N) and the updated tangential displacement h (m) of this contact.
   /// f_normal_out receives the signed normal force magnitude (positive = repulsive).
-  /// `diss` receives the energy dissipated during the step (J): dashpot w c_n vn^2 dt plus the
-  /// spring energy removed when sliding rescales the spring to the Coulomb cap.
+  /// `diss` receives the energy dissipated during the step (J): dashpot w c_n vn^2 dt plus, when
+  /// sliding rescales the spring to the Coulomb cap, the friction work of the slip (below).
+  ///
+  /// Sliding bookkeeping (issue 9, second order). Velocity Verlet's kinetic energy changes over a
+  /// step by the trapezoidal work (F_old + F_new)/2 . (v dt) of the forces at both ends of the
+  /// step (up to a telescoping O(dt^2) term), so the energy a contact dissipates in the step is
+  /// that work done against it minus the change of its spring energy. With the stored (rotated)
+  /// spring h_o, the trial spring h_* = h_o + v_t dt and the capped spring h = s h_*, s < 1:
+  ///   D = (kt/2) (h_o + h) . (h_* - h) = (kt/2) (1 - s) (h_o . h_* + s |h_*|^2),
+  /// the midpoint tangential force times the slip increment (1 - s) h_*. For a step that sticks
+  /// D = 0 exactly (the trapezoidal work of a linear spring is its energy change). The former
+  /// booking, kt h . (v_t dt) - Delta E_spring, used the end-of-step force only and differed from
+  /// D by (kt/2) (h - h_o) . v_t dt per step: first order in dt, a few per cent of the energy
+  /// balance where sliding carries the dissipation (e_n = 0.99, docs/extremes.md). Only the
+  /// booked energy changed, not the forces.
   inline void evaluate(const ContactKinematics& c, double dt, double* h, double& fx, double& fy,
                        double& fz, double& fn_out, double& diss) const {
     const double vn = c.vx * c.nx + c.vy * c.ny + c.vz * c.nz;  // = d(delta)/dt
@@ -106,7 +119,6 @@ struct FrictionalLaw {
     // Rotate the stored spring into the current tangent plane, keeping its length.
     double hx = h[0], hy = h[1], hz = h[2];
     const double h2 = hx * hx + hy * hy + hz * hz;
-    const double e_old = 0.5 * kt * h2;
     if (h2 > 0) {
       const double hn = hx * c.nx + hy * c.ny + hz * c.nz;
       hx -= hn * c.nx, hy -= hn * c.ny, hz -= hn * c.nz;
@@ -116,6 +128,7 @@ struct FrictionalLaw {
         hx *= s, hy *= s, hz *= s;
       }
     }
+    const double hox = hx, hoy = hy, hoz = hz;  // the stored spring in the current tangent plane
     hx += tvx * dt, hy += tvy * dt, hz += tvz * dt;
     double ftx = -kt * hx, fty = -kt * hy, ftz = -kt * hz;
     const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
@@ -123,8 +136,9 @@ struct FrictionalLaw {
     diss = c.weight * c.cn * c.vn_damp * c.vn_damp * dt;
     if (ft2 > cap * cap) {  // sliding: rescale the spring to the Coulomb cap
       const double s = ft2 > 0 ? cap / std::sqrt(ft2) : 0.0;
-      // friction work on the pair minus the change of spring energy
-      diss += s * (-(ftx * tvx + fty * tvy + ftz * tvz)) * dt - (0.5 * cap * cap / kt - e_old);
+      // midpoint friction force times the slip increment (see above), with h_* = (hx, hy, hz)
+      const double ho_dot = hox * hx + hoy * hy + hoz * hz, hs2 = hx * hx + hy * hy + hz * hz;
+      diss += 0.5 * kt * (1 - s) * (ho_dot + s * hs2);
       ftx *= s, fty *= s, ftz *= s;
       hx = -ftx / kt, hy = -fty / kt, hz = -ftz / kt;
     }
