@@ -24,15 +24,20 @@ set -euo pipefail
 TIER=${TIER:-1}
 BOX=${BOX:-3} HEIGHT=${HEIGHT:-5} STRAIN=${STRAIN:-2} KAPPA=${KAPPA:-1e3} DT=${DT:-0.05}
 MONO_BOX=${MONO_BOX:-5} MONO_HEIGHT=${MONO_HEIGHT:-8} DT_LOW_EN=${DT_LOW_EN:-0.02}
-printf 'id\tpoint\ttwin\ttier\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tbox_dmax\theight_dmax\tstrain\toutput_every\tservo_factor\tseed\n'
+printf 'id\tpoint\ttwin\ttier\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tbox_dmax\theight_dmax\tstrain\toutput_every\tservo_factor\tseed\tscene\n'
 # row GSD MU EN I P [KAPPA]: one point at DT (DT_LOW_EN at e_n = 0.05; DT_ROW overrides both) and
-# its half-step twin; TWIN=0 skips the twin, TWIN_ONLY=1 the point; SHORT=1 runs strain STRAIN/8.
+# its half-step twin; TWIN=0 skips the twin, TWIN_ONLY=1 the point; SHORT=1 runs strain STRAIN/8,
+# STRAIN_ROW=S strain S; BOX_ROW, HEIGHT_ROW the cell; SCENE=le the Lees-Edwards box (PSFX names
+# the variant in the point id).
 row() {
   local g=$1 mu=$2 en=$3 I=$4 P=$5 k=${6:-} b=$BOX h=$HEIGHT s DT=$DT
   case $g in *_r1) b=2.1 h=4 ;; mono_*) b=$MONO_BOX h=$MONO_HEIGHT ;; esac
+  [[ -n ${BOX_ROW:-} ]] && b=$BOX_ROW
+  [[ -n ${HEIGHT_ROW:-} ]] && h=$HEIGHT_ROW
   [[ $en == 0.05 ]] && DT=$DT_LOW_EN
   [[ -n ${DT_ROW:-} ]] && DT=$DT_ROW
   s=$(awk -v s="$STRAIN" -v I="$I" -v sh="${SHORT:-0}" 'BEGIN {print (sh == 1) ? s / 8 : (I >= 0.01) ? s : (I >= 1e-3) ? s / 2 : s / 8}')
+  [[ -n ${STRAIN_ROW:-} ]] && s=$STRAIN_ROW
   [[ -n $k ]] || k=$(awk -v I="$I" -v k="$KAPPA" 'BEGIN {print (I < 1e-3) ? 1e2 : k}')
   local pt=$g-mu$mu-en$en-I$I-P$P-k$k${PSFX:-} oe
   oe=$(awk -v s="$s" 'BEGIN {print s / 100}')
@@ -40,8 +45,8 @@ row() {
   local tw=0
   for dt in "${dts[@]}"; do
     [[ ${TWIN_ONLY:-0} == 1 && $tw == 0 ]] && { tw=1; continue; }
-    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t1\t7\n' "$pt-dt$dt" "$pt" "$tw" "${T:-1}" \
-      "$g" "$mu" "$en" "$P" "$I" "$k" "$dt" "$b" "$h" "$s" "$oe"
+    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t1\t7\t%s\n' "$pt-dt$dt" "$pt" "$tw" "${T:-1}" \
+      "$g" "$mu" "$en" "$P" "$I" "$k" "$dt" "$b" "$h" "$s" "$oe" "${SCENE:-cell}"
     tw=1
   done
 }
@@ -65,19 +70,31 @@ for I in 1 0.01 1e-3 1e-4; do row mono_0.05 0.3 0.5 $I 1000; done
 TWIN=0 row mono_0.05 0.3 0.5 1 1000 1e2
 TWIN=0 row mono_0.05 0.3 0.5 1 1000 1e4
 # 3.16:1 (D3_e2_r3): corners of the mu_p x e_n plane at I = 1 and 0.01.
+# (mu_p = 1e-4, e_n = 0.99 at I = 0.01 also at strain 3 STRAIN, and at DT/2 against DT/4: its
+# 2-strain twins differed by 5.6 errors in phi_s in session 3, a slow transient or a time-step effect.)
 for I in 1 0.01; do for mu in 1e-4 2; do for en in 0.05 0.99; do row D3_e2_r3 $mu $en $I 1000; done; done; done
+STRAIN_ROW=$(awk -v s="$STRAIN" 'BEGIN {print 3 * s}') PSFX=-long row D3_e2_r3 1e-4 0.99 0.01 1000
+DT_ROW=$(awk -v d="$DT" 'BEGIN {print d / 2}') PSFX=-fine row D3_e2_r3 1e-4 0.99 0.01 1000  # DT/2 against DT/4
 # 10:1: uniform D1 and the widest D3 at I = 0.1 and 1 (kappa 1e3; 1e4 at I = 1 for the widest).
 for I in 0.1 1; do TWIN=0 row D1_e1_r1 0.3 0.5 $I 1000; TWIN=0 row D3_e2_r1 0.3 0.5 $I 1000; done
 TWIN=0 row D3_e2_r1 0.3 0.5 1 1000 1e4
-# The pressure pair (50 / 1000 Pa) at one point per GSD.
+# The pressure pair (50 / 1000 Pa) at one point per GSD (D1_e1_r1 in a 4 x 4 x 6 d_max cell of
+# about 330 grains: the 60-grain cell holds about one largest grain, its two runs differed by 3.6
+# errors in phi_s in session 3, a realisation, not a pressure effect).
 TWIN=0 row mono_0.05 0.3 0.5 0.1 50
 TWIN=0 row D3_e2_r3 0.3 0.5 0.01 1000
 TWIN=0 row D3_e2_r3 0.3 0.5 0.01 50
-for g in D1_e1_r1 D3_e2_r1; do TWIN=0 row $g 0.3 0.5 0.1 50; done
+TWIN=0 row D3_e2_r1 0.3 0.5 0.1 50
+for P in 1000 50; do TWIN=0 BOX_ROW=4 HEIGHT_ROW=6 PSFX=-big row D1_e1_r1 0.3 0.5 0.1 $P; done
 # Corners at I = 1 for the 10:1 GSDs and at I = 1e-3 for every GSD (the expensive end).
 for g in D1_e1_r1 D3_e2_r1; do for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 row $g $mu $en 1 1000; done; done; done
-for mu in 1e-4 2; do for en in 0.05 0.99; do row mono_0.05 $mu $en 1e-3 1000; done; done
-for mu in 1e-4 2; do for en in 0.99 0.05; do TWIN=0 SHORT=1 row D3_e2_r3 $mu $en 1e-3 1000; done; done
+# Mono at mu_p = 1e-4 (frictionless equal spheres crystallise in the cell at I = 1e-3: phi_s
+# 0.716, Z_c 9.1 in session 3) runs in the Lees-Edwards box (SCENE=le) at sigma_zz = P, which has
+# no walls to template the order; the frictional mono corners stay in the cell.
+for en in 0.05 0.99; do SCENE=le PSFX=-le row mono_0.05 1e-4 $en 1e-3 1000; done
+for en in 0.05 0.99; do row mono_0.05 2 $en 1e-3 1000; done
+# D3_e2_r3 at STRAIN/2 with twins (the 0.25-strain runs of session 3 compared two compacted states).
+for mu in 1e-4 2; do for en in 0.99 0.05; do row D3_e2_r3 $mu $en 1e-3 1000; done; done
 for mu in 1e-4 2; do for en in 0.05 0.99; do TWIN=0 SHORT=1 row D1_e1_r1 $mu $en 1e-3 1000; done; done
-for mu in 1e-4 2; do for en in 0.99 0.05; do TWIN_ONLY=1 SHORT=1 row D3_e2_r3 $mu $en 1e-3 1000; done; done
+# D3_e2_r1 (1205 grains) at STRAIN/8, no twin: the lead runs these corners to steady state (issue 3).
 for mu in 1e-4 2; do for en in 0.99 0.05; do TWIN=0 SHORT=1 row D3_e2_r1 $mu $en 1e-3 1000; done; done

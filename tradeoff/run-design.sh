@@ -5,7 +5,7 @@
 #   tradeoff/run-design.sh DESIGN OUT_DIR [BIN_DIR] [GSD_TABLE]
 #
 # DESIGN columns: id gsd mu_p en pressure I_cw kappa dt_frac box_dmax height_dmax strain
-# output_every servo_factor seed (further columns are ignored). gsd is an id of the GSD table
+# output_every servo_factor seed, optional scene (cell, the default, or le; further columns are ignored). gsd is an id of the GSD table
 # (data/gsd_table.tsv) or mono_D (one size D in m). The rate is I_cw sqrt(P/rho)/d_aw (d_aw of the
 # law, as in data/sweeps), the box lx = ly = box_dmax d_max, the grains fill a column
 # box_dmax^2 height_dmax d_max^3 at solid fraction 0.6 (as scripts/run-step.sh). servo_factor f != 1
@@ -61,10 +61,17 @@ gsdrow() {  # gsdrow ID -> "dist eta dmin dmax d_aw" (mono_D: "mono - D D D")
         printf "%.10g %.10g %.10g\n", rate, b * dmax, f * sqrt(tc / rate) * kap ^ -0.25 }')
     extra=()
     [[ ${r[servo_factor]:-1} != 1 ]] && extra=(--servo-tau "$servo")
+    # scene = le: the Lees-Edwards box at constant sigma_zz = pressure (no walls, no --lx/--kappa):
+    # kn = kappa P d_aw, compressed to solid fraction 0.62 before the shear (docs/shear-sim.md).
+    geom=(--lx "$lx" --ly "$lx" --kappa "${r[kappa]}")
+    if [[ ${r[scene]:-cell} == le ]]; then
+      geom=(--scene le --phi 0.62 --kn "$(awk -v k="${r[kappa]}" -v P="${r[pressure]}" -v d="$daw" 'BEGIN {printf "%.10g", k * P * d}')")
+      extra=()
+    fi
     rc=0
     /usr/bin/time -f '%U %S' -o "$out/$id.cpu" nice -n "$NICE" "$bin/shear-sim" --diameters "$diam" \
       --mu "${r[mu_p]}" --en "${r[en]}" --density $RHO --pressure "${r[pressure]}" --rate "$rate" \
-      --lx "$lx" --ly "$lx" --kappa "${r[kappa]}" --dt-frac "${r[dt_frac]}" --strain "${r[strain]}" \
+      "${geom[@]}" --dt-frac "${r[dt_frac]}" --strain "${r[strain]}" \
       --output-every "${r[output_every]}" --seed "${r[seed]}" --run-id "$id" "${extra[@]}" \
       --tsv --quiet >"$out/$id.tsv.tmp" 2>"$out/$id.err" || rc=$?
     mv "$out/$id.tsv.tmp" "$out/$id.tsv"
