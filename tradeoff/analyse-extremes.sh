@@ -51,8 +51,8 @@ while IFS=$'\t' read -r id point twin tier gsd mu en P I k dt box h strain oe sf
           oml = (om == "nan") ? "nan" : (ratio != "nan" ? om / ratio : om * dmin / dmax)
           printf "%s\t%.4g\t%.4g\t%.4g\t%s\n", (n == "" ? "nan" : n), mo, om, oml, r }' "$runs/$id.tsv")
   if [[ $rc == 2 ]]; then  # refused: the omega of the message, if the collision bound refused it
-    om2=$(grep -o '(d_max/d_min) = [0-9.e+-]*' "$runs/$id.err" 2>/dev/null | head -n 1 | awk '{print $3}')
-    [[ -n $om2 ]] && bal=$(awk -v b="$bal" -v o="$om2" -v r="$ratio" 'BEGIN {split(b, f, "\t"); printf "%s\t%s\t%.4g\t%.4g\t%s", f[1], f[2], o, o / r, f[5]}')
+    om2=$(grep -o '(d_max/d_min) = [0-9.e+-]*' "$runs/$id.err" 2>/dev/null | head -n 1 | awk '{print $3}' || true)
+    [[ -z $om2 ]] || bal=$(awk -v b="$bal" -v o="$om2" -v r="$ratio" 'BEGIN {split(b, f, "\t"); printf "%s\t%s\t%.4g\t%.4g\t%s", f[1], f[2], o, o / r, f[5]}')
   fi
   st="nan	nan	nan	nan	nan	nan	nan	nan	nan"
   if [[ $rc == 0 ]]; then

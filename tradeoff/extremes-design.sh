@@ -27,8 +27,8 @@ MONO_BOX=${MONO_BOX:-5} MONO_HEIGHT=${MONO_HEIGHT:-8} DT_LOW_EN=${DT_LOW_EN:-0.0
 printf 'id\tpoint\ttwin\ttier\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tbox_dmax\theight_dmax\tstrain\toutput_every\tservo_factor\tseed\tscene\n'
 # row GSD MU EN I P [KAPPA]: one point at DT (DT_LOW_EN at e_n = 0.05; DT_ROW overrides both) and
 # its half-step twin; TWIN=0 skips the twin, TWIN_ONLY=1 the point; SHORT=1 runs strain STRAIN/8,
-# STRAIN_ROW=S strain S; BOX_ROW, HEIGHT_ROW the cell; SCENE=le the Lees-Edwards box (PSFX names
-# the variant in the point id).
+# STRAIN_ROW=S strain S; BOX_ROW, HEIGHT_ROW the cell; SCENE=le the Lees-Edwards box; SEED the
+# seed (7; it also draws the grains) (PSFX names the variant in the point id).
 row() {
   local g=$1 mu=$2 en=$3 I=$4 P=$5 k=${6:-} b=$BOX h=$HEIGHT s DT=$DT
   case $g in *_r1) b=2.1 h=4 ;; mono_*) b=$MONO_BOX h=$MONO_HEIGHT ;; esac
@@ -45,8 +45,8 @@ row() {
   local tw=0
   for dt in "${dts[@]}"; do
     [[ ${TWIN_ONLY:-0} == 1 && $tw == 0 ]] && { tw=1; continue; }
-    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t1\t7\t%s\n' "$pt-dt$dt" "$pt" "$tw" "${T:-1}" \
-      "$g" "$mu" "$en" "$P" "$I" "$k" "$dt" "$b" "$h" "$s" "$oe" "${SCENE:-cell}"
+    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t1\t%s\t%s\n' "$pt-dt$dt" "$pt" "$tw" "${T:-1}" \
+      "$g" "$mu" "$en" "$P" "$I" "$k" "$dt" "$b" "$h" "$s" "$oe" "${SEED:-7}" "${SCENE:-cell}"
     tw=1
   done
 }
@@ -75,6 +75,7 @@ TWIN=0 row mono_0.05 0.3 0.5 1 1000 1e4
 for I in 1 0.01; do for mu in 1e-4 2; do for en in 0.05 0.99; do row D3_e2_r3 $mu $en $I 1000; done; done; done
 STRAIN_ROW=$(awk -v s="$STRAIN" 'BEGIN {print 3 * s}') PSFX=-long row D3_e2_r3 1e-4 0.99 0.01 1000
 DT_ROW=$(awk -v d="$DT" 'BEGIN {print d / 2}') PSFX=-fine row D3_e2_r3 1e-4 0.99 0.01 1000  # DT/2 against DT/4
+SEED=8 PSFX=-seed8 row D3_e2_r3 1e-4 0.99 0.01 1000  # other grains and column: a realisation?
 # 10:1: uniform D1 and the widest D3 at I = 0.1 and 1 (kappa 1e3; 1e4 at I = 1 for the widest).
 for I in 0.1 1; do TWIN=0 row D1_e1_r1 0.3 0.5 $I 1000; TWIN=0 row D3_e2_r1 0.3 0.5 $I 1000; done
 TWIN=0 row D3_e2_r1 0.3 0.5 1 1000 1e4

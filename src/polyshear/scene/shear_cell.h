@@ -79,14 +79,14 @@ double collision_omega(const ShearCellConfig &c);
 ///   omega_L = omega d_min/d_max = I_max kappa_max^(-1/2) = rate d_max^(3/2) sqrt(rho/k_n),
 /// with I_max = rate d_max sqrt(rho/P), kappa_max = k_n/(P d_max). Two largest grains meeting at
 /// the shear velocity difference rate d_max overlap by sqrt(pi/12) omega_L d_max. The measured
-/// largest overlap of every run at I >= 0.25 (mono, 3.16:1 and 10:1 GSDs, kappa 1e2 ... 1e4,
+/// largest overlap of every run at I >= 0.8 (mono, 3.16:1 and 10:1 GSDs, kappa 1e2 ... 1e4,
 /// e_n 0.05 ... 0.99) was 1.2-3.7 omega_L of the smallest diameter, whatever d_max/d_min
 /// (docs/extremes.md, bound 2): omega_L, not omega, predicts the overlap across GSDs.
 double collision_omega_largest(const ShearCellConfig &c);
 
 /// Refusal bound on omega_L (exit 2), i.e. omega <= 0.05 d_max/d_min: at omega_L = 0.05 the
 /// largest overlaps expected (up to ~4 omega_L) reach 0.2 of the smallest diameter, close to the
-/// blow-up check (0.25); runs blew up from omega_L = 0.055 (D3_e2_r3, e_n = 0.99, I = 1,
+/// blow-up check (0.25); runs blew up from omega_L = 0.058 (D3_e2_r3, e_n = 0.99, I = 1,
 /// kappa = 1e3) and mono reached 0.21 at omega_L = 0.1 (docs/extremes.md, bound 2). The profiles'
 /// largest omega_L is 0.047 (smoke, D3_e2_r3 at I = 0.8, kappa = 1e3).
 inline constexpr double kMaxCollisionOmegaLargest = 0.05;
