@@ -305,6 +305,14 @@ TEST_SUITE("cli/shear-sim-le") {
     }
     c.rate = 0.99 * scene::kMaxCollisionOmegaLargest / per_rate;
     CHECK_NOTHROW(scene::validate(c));
+    // The warning band of the cell applies too (omega_L above a quarter of the bound), and equal
+    // spheres get no crystallisation warning in the periodic box.
+    CHECK(scene::warnings(c).size() == 1);
+    CHECK(scene::warnings(c)[0].find("omega") != std::string::npos);
+    c.rate = 1.01 * scene::kWarnCollisionOmegaLargest / per_rate;
+    CHECK(scene::warnings(c).size() == 1);
+    c.rate = 0.99 * scene::kWarnCollisionOmegaLargest / per_rate;
+    CHECK(scene::warnings(c).empty());
   }
 
   TEST_CASE("LE: bad inputs exit 2 and name the flag") {

@@ -294,6 +294,7 @@ int main(int argc, char** argv) {
       c.command = io::quote_command_line(argc, argv);
       c.run_id = !cfg.run_id.empty() ? cfg.run_id : output.empty() ? "shear-sim" : output;
       le = std::make_unique<scene::LeBox>(c);
+      for (const auto &w : scene::warnings(c)) std::cerr << "shear-sim: warning: " << w << "\n";
     } else {
       for (const char* f : {"--phi", "--compress-steps"})
         if (app.count(f) > 0) throw UsageError(std::string(f) + ": only with --scene le (the cell imposes --pressure)");

@@ -30,6 +30,20 @@ double side_at(const std::vector<double>& d, double phi) { return std::cbrt(soli
 
 }  // namespace
 
+ShearCellConfig as_cell_config(const LeBoxConfig& c) {
+  ShearCellConfig s;
+  s.diameters = c.diameters;
+  s.density = c.density, s.en = c.en, s.kt_ratio = c.kt_ratio, s.mu = c.mu, s.kn = c.kn;
+  s.dt_frac = c.dt_frac, s.rate = c.rate, s.strain = c.strain, s.steps = c.steps;
+  s.output_every = c.output_every, s.skin = c.skin, s.phi_init = c.phi_init;
+  if (!c.diameters.empty() && std::isfinite(c.kn) && c.kn > 0) {
+    s.pressure = c.kn / (1e3 * volume_weighted_diameter(c.diameters));
+  }
+  return s;
+}
+
+std::vector<std::string> warnings(const LeBoxConfig& c) { return collision_warnings(as_cell_config(c)); }
+
 void validate(const LeBoxConfig& c) {
   require(std::isfinite(c.kn) && c.kn > 0, "--kn: required with --scene le, in (0, inf) N/m, got " + num(c.kn));
   require(std::isfinite(c.phi_init) && c.phi_init >= 0.01 && c.phi_init <= 0.35,
@@ -45,15 +59,7 @@ void validate(const LeBoxConfig& c) {
   // The contact model, time step, skin, strain/steps and the collision-overlap bound exactly as
   // for the cell: a cell configuration with the same values and a nominal pressure at kappa = 1e3
   // (the cell's pressure only sets kappa; the collision bound depends on rate and kn alone).
-  ShearCellConfig s;
-  s.diameters = c.diameters;
-  s.density = c.density, s.en = c.en, s.kt_ratio = c.kt_ratio, s.mu = c.mu, s.kn = c.kn;
-  s.dt_frac = c.dt_frac, s.rate = c.rate, s.strain = c.strain, s.steps = c.steps;
-  s.output_every = c.output_every, s.skin = c.skin, s.phi_init = c.phi_init;
-  if (!c.diameters.empty() && std::isfinite(c.kn) && c.kn > 0) {
-    s.pressure = c.kn / (1e3 * volume_weighted_diameter(c.diameters));
-  }
-  validate(s);
+  validate(as_cell_config(c));
   const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
   const double skin = std::isnan(c.skin) ? 0.1 * *mn : c.skin;
   const double l = side_at(c.diameters, c.phi), lmin = 2 * (*mx + skin);

@@ -57,6 +57,14 @@ struct LeBoxConfig {
 /// Checks every parameter; throws UsageError naming the flag and the valid range. The contact
 /// model, time step and collision-overlap bound are checked as for the cell (scene::validate).
 void validate(const LeBoxConfig& c);
+/// The cell configuration with the same grains, contact model, rate and stiffness (its pressure
+/// nominal, at kappa = 1e3): what validate() and warnings() check against the cell's bounds.
+ShearCellConfig as_cell_config(const LeBoxConfig& c);
+/// Warnings for a valid configuration, for the tool to print on stderr: the collision number
+/// omega_L above kWarnCollisionOmegaLargest (scene::collision_warnings). The cell's
+/// near-monodisperse warning does not apply: the periodic box did not order equal spheres
+/// (docs/validation.md).
+std::vector<std::string> warnings(const LeBoxConfig& c);
 
 /// Whole-box observables of a Lees-Edwards system at shear rate `rate` (the measure module's
 /// building blocks on the slab [0, lz) plus the Lees-Edwards specifics): phi_s = sum V_p / V,

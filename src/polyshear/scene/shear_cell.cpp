@@ -64,7 +64,7 @@ double collision_omega(const ShearCellConfig &c) {
 
 double collision_omega_largest(const ShearCellConfig &c) { return collision_omega(c) / size_ratio(c); }
 
-std::vector<std::string> warnings(const ShearCellConfig &c) {
+std::vector<std::string> collision_warnings(const ShearCellConfig &c) {
   std::vector<std::string> w;
   const double oml = collision_omega_largest(c), ratio = size_ratio(c);
   if (oml > kWarnCollisionOmegaLargest)
@@ -74,6 +74,11 @@ std::vector<std::string> warnings(const ShearCellConfig &c) {
                 num(kWarnCollisionOmegaLargest * ratio) + " (d_max/d_min = " + num(ratio) +
                 "): overlaps beyond 5 % of the smallest diameter are likely (docs/extremes.md, bound 2); "
                 "lower --rate or raise --kappa for accurate results");
+  return w;
+}
+
+std::vector<std::string> warnings(const ShearCellConfig &c) {
+  std::vector<std::string> w = collision_warnings(c);
   if (!c.diameters.empty()) {
     const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
     if (*mx / *mn < kWarnNearMonodisperse)

@@ -113,6 +113,9 @@ inline constexpr double kWarnNearMonodisperse = 1.2;
 /// on stderr: the collision number omega_L above kWarnCollisionOmegaLargest; a near-monodisperse GSD
 /// (d_max/d_min < kWarnNearMonodisperse), which crystallises in the cell.
 std::vector<std::string> warnings(const ShearCellConfig &c);
+/// The collision part of warnings() alone (omega_L above kWarnCollisionOmegaLargest; no
+/// geometry): what applies to any scene with these grains, rate and stiffness.
+std::vector<std::string> collision_warnings(const ShearCellConfig &c);
 
 /// What the run loop asks of its caller (the tool): all optional.
 struct RunHooks {
