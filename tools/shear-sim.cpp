@@ -269,6 +269,9 @@ int main(int argc, char** argv) {
     const DriveOptions opt{threads, tsv, quiet, checkpoint_every, stop_after, output, checkpoint, save_compacted};
     std::unique_ptr<scene::ShearCell> cell;
     std::unique_ptr<scene::LeBox> le;
+    const auto warn = [](const std::vector<std::string>& ws) {
+      for (const auto& w : ws) std::cerr << "shear-sim: warning: " << w << "\n";
+    };
     if (!resume.empty()) {
       std::ifstream in(resume, std::ios::binary);
       if (!in) throw RuntimeFailure("--resume: cannot open " + resume);
@@ -294,7 +297,7 @@ int main(int argc, char** argv) {
       c.command = io::quote_command_line(argc, argv);
       c.run_id = !cfg.run_id.empty() ? cfg.run_id : output.empty() ? "shear-sim" : output;
       le = std::make_unique<scene::LeBox>(c);
-      for (const auto &w : scene::warnings(c)) std::cerr << "shear-sim: warning: " << w << "\n";
+      warn(scene::warnings(c));
     } else {
       for (const char* f : {"--phi", "--compress-steps"})
         if (app.count(f) > 0) throw UsageError(std::string(f) + ": only with --scene le (the cell imposes --pressure)");
@@ -305,8 +308,7 @@ int main(int argc, char** argv) {
       cfg.command = io::quote_command_line(argc, argv);
       if (cfg.run_id.empty()) cfg.run_id = output.empty() ? "shear-sim" : output;
       cell = std::make_unique<scene::ShearCell>(cfg);
-      for (const auto &w : scene::warnings(cfg))
-        std::cerr << "shear-sim: warning: " << w << "\n";
+      warn(scene::warnings(cfg));
     }
     if (scene_le) return drive(*le, opt);
     return drive(*cell, opt);

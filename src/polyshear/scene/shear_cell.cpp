@@ -46,6 +46,15 @@ double impact_overlap(const ShearCellConfig& c, double v) {
   return 0.5 * v * std::sqrt(c.density * volume_of(*mx) / effective_kn(c)) / *mn;
 }
 
+// "--rate, --kappa/--kn: collision overlap number omega = ... exceeds <bound> d_max/d_min = ...
+// (d_max/d_min = r": the start of the warning and of the refusal on omega_L (the caller ends it).
+std::string omega_exceeds(double oml, double ratio, const std::string& bound_words, double bound) {
+  return "--rate, --kappa/--kn: collision overlap number omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) "
+         "(d_max/d_min) = " +
+         num(oml * ratio) + " exceeds " + bound_words + num(bound) + " d_max/d_min = " + num(bound * ratio) +
+         " (d_max/d_min = " + num(ratio);
+}
+
 }  // namespace
 
 double collision_overlap_estimate(const ShearCellConfig& c) {
@@ -68,10 +77,7 @@ std::vector<std::string> collision_warnings(const ShearCellConfig &c) {
   std::vector<std::string> w;
   const double oml = collision_omega_largest(c), ratio = size_ratio(c);
   if (oml > kWarnCollisionOmegaLargest)
-    w.push_back("--rate, --kappa/--kn: collision overlap number omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) "
-                "(d_max/d_min) = " +
-                num(oml * ratio) + " exceeds " + num(kWarnCollisionOmegaLargest) + " d_max/d_min = " +
-                num(kWarnCollisionOmegaLargest * ratio) + " (d_max/d_min = " + num(ratio) +
+    w.push_back(omega_exceeds(oml, ratio, "", kWarnCollisionOmegaLargest) +
                 "): overlaps beyond 5 % of the smallest diameter are likely (docs/extremes.md, bound 2); "
                 "lower --rate or raise --kappa for accurate results");
   return w;
@@ -128,10 +134,7 @@ void validate(const ShearCellConfig& c) {
     const double over = std::max(oml / kMaxCollisionOmegaLargest, e / kMaxCollisionOverlapEstimate);
     const double kn = effective_kn(c), kappa = kn / (c.pressure * volume_weighted_diameter(c.diameters));
     require(oml <= kMaxCollisionOmegaLargest,
-            "--rate, --kappa/--kn: collision overlap number omega = I_cw kappa^(-1/2) (d_max/d_aw)^(3/2) "
-            "(d_max/d_min) = " +
-                num(oml * ratio) + " exceeds the bound " + num(kMaxCollisionOmegaLargest) + " d_max/d_min = " +
-                num(kMaxCollisionOmegaLargest * ratio) + " (d_max/d_min = " + num(ratio) +
+            omega_exceeds(oml, ratio, "the bound ", kMaxCollisionOmegaLargest) +
                 " of the grains; docs/extremes.md, bound 2): the largest overlaps would reach the blow-up "
                 "check (a quarter of the smallest diameter); lower --rate to at most " +
                 num(c.rate / over) + " 1/s or raise --kappa to at least " + num(kappa * over * over) +
@@ -240,7 +243,7 @@ void ShearCell::build() {
   d_min_ = *mn, d_max_ = *mx;
   d_aw_ = volume_weighted_diameter(d);
   if (std::isnan(cfg_.kappa) && std::isnan(cfg_.kn)) cfg_.kappa = 1e4;
-  const double kn = std::isnan(cfg_.kn) ? cfg_.kappa * cfg_.pressure * d_aw_ : cfg_.kn;
+  const double kn = effective_kn(cfg_);
   sys_.params = dem::ContactParams{kn, cfg_.en, cfg_.kt_ratio, cfg_.mu};
   const double m_min = cfg_.density * volume_of(d_min_);
   tc_min_ = dem::contact_time(kn, 0.5 * m_min, cfg_.en);
