@@ -48,7 +48,7 @@ ifeq ($(filter $(PROFILE),$(PROFILES)),)
 endif
 include data/profiles/$(PROFILE).mk
 
-.PHONY: all deps tools test validation bench figures check gsd-table-update clean-profile \
+.PHONY: steady-bound all deps tools test validation bench figures check gsd-table-update clean-profile \
         products confirm progress estimate reference-update check-table
 .SECONDARY:
 .DEFAULT_GOAL := all
@@ -100,6 +100,12 @@ RUN_CONSTANTS := $(if $(RUN_IDS),$(OUT)/constants.tsv)
 # LAMMPS cross-check.
 validation: tools
 	validation/run-validation.sh $(BIN) $(BUILD)/validation
+
+# The steady-state bound at constant pressure (issue 9, docs/extremes.md bound 5): nearly elastic
+# grains below and near the kinetic-theory bound I_max (about 8 CPU-minutes; with the current
+# shear-sim the cases above the bound are refused and listed as such).
+steady-bound: tools
+	validation/run-steady-bound.sh $(BIN) $(BUILD)/validation/steady-bound
 
 # shear-sim throughput (issue 4): fixed-length runs on compacted packings, table of particle-steps/s,
 # neighbours, contacts, memory and time split (bench/run-bench.sh; docs/performance.md).

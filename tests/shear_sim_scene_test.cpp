@@ -290,7 +290,10 @@ TEST_SUITE("unit/shear-sim") {
     CHECK(count(warnings(m), "crystallise") == 1);
     for (std::size_t k = 0; k < m.diameters.size(); ++k) m.diameters[k] = 0.018 + 0.004 * double(k) / 9.0;
     m.rate /= 8;
-    CHECK(warnings(m).empty()); // d_max/d_min = 1.22, omega_L about 0.007
+    // d_max/d_min = 1.22, omega_L about 0.007 (kappa = 1e2 still warns of static overlaps, bound 6)
+    CHECK(count(warnings(m), "omega") == 0);
+    CHECK(count(warnings(m), "crystallise") == 0);
+    CHECK(count(warnings(m), "static overlap") == 1);
     m.diameters.back() = 0.0215; // d_max/d_min = 1.19
     CHECK(count(warnings(m), "crystallise") == 1);
   }

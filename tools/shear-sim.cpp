@@ -204,11 +204,15 @@ int main(int argc, char** argv) {
   app.add_option("--kt-ratio", cfg.kt_ratio, "tangential/normal stiffness kt/kn, (0, 10] (default 2/7)");
   app.add_option("--mu", cfg.mu, "particle friction mu_p: 0 or [1e-4, 10]")->capture_default_str();
   app.add_option("--kn", cfg.kn, "normal stiffness (N/m), > 0; excludes --kappa");
-  app.add_option("--kappa", cfg.kappa, "stiffness number kn/(pressure d_aw), [10, 1e9] (default 1e4)");
+  app.add_option("--kappa", cfg.kappa,
+                 "stiffness number kn/(pressure d_aw), [10, 1e9] (default 1e4); refused when the static overlap "
+                 "estimate 7 (d_max/d_aw)(d_max/d_min)/kappa exceeds 0.25 (docs/extremes.md, bound 6)");
   app.add_option("--dt-frac", cfg.dt_frac, "time step / smallest-pair contact time, (0, bound]: the smaller of the Verlet bound (~0.25) and the dashpot bound (0.022 at en 0.05, 0.085 at en 0.5); a larger value is refused, naming the bound")
       ->capture_default_str();
   app.add_option("--pressure", cfg.pressure, "target normal stress on the top plate (Pa), required; --scene le: optional, sigma_zz held by the box height");
-  app.add_option("--rate", cfg.rate, "shear rate (1/s), required");
+  app.add_option("--rate", cfg.rate,
+                 "shear rate (1/s), required; at constant pressure refused above the kinetic-theory bound "
+                 "I_cw <= I_max(e_n, mu_p), where no steady state exists (docs/extremes.md, bound 5)");
   std::string scene_name = "cell";
   double phi = scene::kUnset;
   app.add_option("--scene", scene_name, "cell: the sawtooth shear cell; le: periodic Lees-Edwards box")

@@ -18,14 +18,14 @@
 # pass = exit 0 and max_overlap <= OV_TOL (0.05) and |energy_res| <= E_TOL (0.02) and z_dt, z_P
 # <= Z_TOL (3) where present (the Lees-Edwards box, scene le, has no plates: no energy check). A failed check is named in the column `fails`. A run that shear-sim
 # refused up front (exit 2, a violated bound; its .err names it) gets pass = refused; one whose only
-# failed check is the overlap, with omega_L above shear-sim's warning bound WARN_OML (0.0125: it
-# warned up front), gets pass = warned. RUNS_OUT=FILE also
+# failed check is the overlap, with omega_L above shear-sim's warning bound WARN_OML (0.0125) or
+# a static overlap warning in its .err (shear-sim warned up front), gets pass = warned. RUNS_OUT=FILE also
 # writes the per-run table (the half-step twins included) to FILE.
 set -euo pipefail
 design=$1 runs=$2 bin=${3:-build/bin}
 OV_TOL=${OV_TOL:-0.05} E_TOL=${E_TOL:-0.02} Z_TOL=${Z_TOL:-3} WARN_OML=${WARN_OML:-0.0125}
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-printf 'id\tpoint\ttwin\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tstrain\texit\tcpu\tn_particles\tmax_overlap\tomega\tomega_L\tenergy_res\tphi_s\tphi_s_err\tmu_eff\tmu_eff_err\tZ_c\tZ_c_err\tTg\tTg_err\tn_eff\tscene\n' >"$tmp/runs.tsv"
+printf 'id\tpoint\ttwin\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tstrain\texit\tcpu\tn_particles\tmax_overlap\tomega\tomega_L\tenergy_res\tphi_s\tphi_s_err\tmu_eff\tmu_eff_err\tZ_c\tZ_c_err\tTg\tTg_err\tn_eff\tscene\tstatic_warned\n' >"$tmp/runs.tsv"
 while IFS=$'\t' read -r id point twin tier gsd mu en P I k dt box h strain oe sf seed scene; do
   scene=${scene:-cell}
   [[ -f $runs/$id.rc ]] || continue
@@ -60,7 +60,9 @@ while IFS=$'\t' read -r id point twin tier gsd mu en P I k dt box h strain oe sf
       {f = 2500 / P; printf "%s\t%s\t%s\t%s\t%s\t%s\t%.6g\t%.6g\t%s\n", $c["phi_s"], $c["phi_s_err"], $c["mu_eff"], $c["mu_eff_err"], $c["Z_c"], $c["Z_c_err"], $c["T_g"] * f, $c["T_g_err"] * f, $c["n_eff"]}') || true
     [[ -n $st ]] || st="nan	nan	nan	nan	nan	nan	nan	nan	nan"
   fi
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$id" "$point" "$twin" "$gsd" "$mu" "$en" "$P" "$I" "$k" "$dt" "$strain" "$rc" "$cpu" "$bal" "$st" "$scene" >>"$tmp/runs.tsv"
+  # shear-sim warned up front of static overlaps beyond 5 % (docs/extremes.md, bound 6)
+  sw=0; grep -q 'warning: .*static overlap' "$runs/$id.err" 2>/dev/null && sw=1
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$id" "$point" "$twin" "$gsd" "$mu" "$en" "$P" "$I" "$k" "$dt" "$strain" "$rc" "$cpu" "$bal" "$st" "$scene" "$sw" >>"$tmp/runs.tsv"
 done < <(grep -v '^#' "$design" | tail -n +2)
 [[ -n ${RUNS_OUT:-} ]] && cp "$tmp/runs.tsv" "$RUNS_OUT"
 awk -F'\t' -v OFS='\t' -v ov="$OV_TOL" -v et="$E_TOL" -v zt="$Z_TOL" -v wl="$WARN_OML" '
@@ -88,6 +90,7 @@ awk -F'\t' -v OFS='\t' -v ov="$OV_TOL" -v et="$E_TOL" -v zt="$Z_TOL" -v wl="$WAR
       if (zp != "nan" && zp > zt) f = f "pressure,"
       sub(/,$/, "", f)
       # Only the overlap check failed and shear-sim warned up front (omega_L above its warning
-      # bound, docs/extremes.md bound 2): verdict "warned".
-      v = (f == "") ? 1 : (f == "overlap" && V[a, "omega_L"] + 0 > wl) ? "warned" : 0
+      # bound, docs/extremes.md bound 2, or the static overlap estimate above 5 %, bound 6):
+      # verdict "warned".
+      v = (f == "") ? 1 : (f == "overlap" && (V[a, "omega_L"] + 0 > wl || V[a, "static_warned"] == 1)) ? "warned" : 0
       print R[a], (zd == "nan" ? "nan" : sprintf("%.3g", zd)), (zp == "nan" ? "nan" : sprintf("%.3g", zp)), v, (f == "" ? "-" : f) } }' "$tmp/runs.tsv"

@@ -42,7 +42,21 @@ ShearCellConfig as_cell_config(const LeBoxConfig& c) {
   return s;
 }
 
-std::vector<std::string> warnings(const LeBoxConfig& c) { return collision_warnings(as_cell_config(c)); }
+namespace {
+/// The cell configuration at the box's own --pressure (for the bounds that need it).
+ShearCellConfig at_pressure(const LeBoxConfig& c) {
+  ShearCellConfig s = as_cell_config(c);
+  s.pressure = c.pressure;
+  return s;
+}
+}  // namespace
+
+std::vector<std::string> warnings(const LeBoxConfig& c) {
+  std::vector<std::string> w = collision_warnings(as_cell_config(c));
+  if (!std::isnan(c.pressure) && !c.diameters.empty())  // constant sigma_zz only
+    for (auto& s : pressure_warnings(at_pressure(c))) w.push_back(std::move(s));
+  return w;
+}
 
 void validate(const LeBoxConfig& c) {
   require(std::isfinite(c.kn) && c.kn > 0, "--kn: required with --scene le, in (0, inf) N/m, got " + num(c.kn));
@@ -59,7 +73,8 @@ void validate(const LeBoxConfig& c) {
   // The contact model, time step, skin, strain/steps and the collision-overlap bound exactly as
   // for the cell: a cell configuration with the same values and a nominal pressure at kappa = 1e3
   // (the cell's pressure only sets kappa; the collision bound depends on rate and kn alone).
-  validate(as_cell_config(c));
+  validate_model(as_cell_config(c));
+  if (!std::isnan(c.pressure)) validate_at_pressure(at_pressure(c));  // constant sigma_zz only
   const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
   const double skin = std::isnan(c.skin) ? 0.1 * *mn : c.skin;
   const double l = side_at(c.diameters, c.phi), lmin = 2 * (*mx + skin);

@@ -14,6 +14,7 @@
 #include "polyshear/gsd/stats.h"
 #include "polyshear/scene/checkpoint_io.h"
 #include "polyshear/scene/grain_sizes.h"
+#include "polyshear/scene/kinetic_bound.h"
 #include "polyshear/io/tsv.h"
 
 namespace polyshear::scene {
@@ -30,6 +31,21 @@ void require(bool ok, const std::string& msg) {
 double effective_kn(const ShearCellConfig &c) {
   if (std::isfinite(c.kn)) return c.kn;
   return (std::isfinite(c.kappa) ? c.kappa : 1e4) * c.pressure * volume_weighted_diameter(c.diameters);
+}
+
+/// The inertial number I_cw = rate d_aw sqrt(rho / P) of a configuration.
+double inertial_number(const ShearCellConfig &c) {
+  return c.rate * volume_weighted_diameter(c.diameters) * std::sqrt(c.density / c.pressure);
+}
+
+/// "raise --kappa to at least X" (or, with --kn, "raise --kn to at least X N/m or lower --pressure
+/// to at most Y Pa"): what divides the static overlap estimate by `over`.
+std::string stiffer(const ShearCellConfig &c, double over) {
+  const double kn = effective_kn(c);
+  if (std::isfinite(c.kn))
+    return "raise --kn to at least " + num(kn * over) + " N/m or lower --pressure to at most " +
+           num(c.pressure / over) + " Pa";
+  return "raise --kappa to at least " + num(kn / (c.pressure * volume_weighted_diameter(c.diameters)) * over);
 }
 
 /// d_max/d_min of the grains (1 when there are none).
@@ -83,8 +99,27 @@ std::vector<std::string> collision_warnings(const ShearCellConfig &c) {
   return w;
 }
 
+double static_overlap_estimate(const ShearCellConfig& c) {
+  const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
+  const double daw = volume_weighted_diameter(c.diameters), kappa = effective_kn(c) / (c.pressure * daw);
+  return kStaticOverlapCoefficient * (*mx / daw) * (*mx / *mn) / kappa;
+}
+
+std::vector<std::string> pressure_warnings(const ShearCellConfig &c) {
+  std::vector<std::string> w;
+  if (c.diameters.empty()) return w;
+  if (const double s = static_overlap_estimate(c); s > kWarnStaticOverlapEstimate)
+    w.push_back("--kappa/--kn, --pressure: estimated static overlap " + num(kStaticOverlapCoefficient) +
+                " (d_max/d_aw)(d_max/d_min)/kappa = " + num(s) + " of the smallest diameter exceeds " +
+                num(kWarnStaticOverlapEstimate) + " (docs/extremes.md, bound 6); for overlaps within 5 %: " +
+                stiffer(c, s / kWarnStaticOverlapEstimate));
+  if (auto s = steady_shear_warning(inertial_number(c), c.en, c.mu); !s.empty()) w.push_back(s);
+  return w;
+}
+
 std::vector<std::string> warnings(const ShearCellConfig &c) {
   std::vector<std::string> w = collision_warnings(c);
+  for (auto& s : pressure_warnings(c)) w.push_back(std::move(s));
   if (!c.diameters.empty()) {
     const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
     if (*mx / *mn < kWarnNearMonodisperse)
@@ -97,7 +132,7 @@ std::vector<std::string> warnings(const ShearCellConfig &c) {
   return w;
 }
 
-void validate(const ShearCellConfig& c) {
+void validate_model(const ShearCellConfig& c) {
   require(c.diameters.size() >= 2, "--diameters: need at least 2 grains (got " +
                                        std::to_string(c.diameters.size()) + ")");
   for (std::size_t k = 0; k < c.diameters.size(); ++k)
@@ -122,7 +157,7 @@ void validate(const ShearCellConfig& c) {
   if (std::isfinite(c.kn) && c.kn > 0) {
     const double kappa = c.kn / (c.pressure * volume_weighted_diameter(c.diameters));
     require(kappa >= 10 && kappa <= 1e9, "--kn: implies kappa = kn/(pressure d_aw) = " + num(kappa) +
-                                             "; valid range [10, 1e9] (softer grains overlap by more than d/10)");
+                                             "; valid range [10, 1e9] (and the static overlap bound below)");
   }
   {
     // Collision overlap (docs/extremes.md, bound 2): omega <= 0.05 d_max/d_min (the largest grains'
@@ -191,6 +226,24 @@ void validate(const ShearCellConfig& c) {
     require(std::isfinite(c.servo_tau) && c.servo_tau > 0, "--servo-tau: must be in (0, inf) s, got " + num(c.servo_tau));
   require(std::isfinite(c.phi_init) && c.phi_init >= 0.01 && c.phi_init <= 0.35,
           "--phi-init: must be in [0.01, 0.35], got " + num(c.phi_init));
+}
+
+void validate_at_pressure(const ShearCellConfig& c) {
+  const std::string refusal = steady_shear_refusal(inertial_number(c), c.rate, c.en, c.mu);
+  require(refusal.empty(), refusal);
+  const double s = static_overlap_estimate(c);
+  if (s > kMaxStaticOverlapEstimate) {
+    require(false, "--kappa/--kn, --pressure: estimated static overlap " + num(kStaticOverlapCoefficient) +
+                       " (d_max/d_aw)(d_max/d_min)/kappa = " + num(s) + " of the smallest diameter exceeds " +
+                       num(kMaxStaticOverlapEstimate) +
+                       " (the blow-up check, half the smaller radius; docs/extremes.md, bound 6): the grains are too "
+                       "soft for the pressure; " + stiffer(c, s / kMaxStaticOverlapEstimate));
+  }
+}
+
+void validate(const ShearCellConfig& c) {
+  validate_model(c);
+  validate_at_pressure(c);
 }
 
 ShearCell::ShearCell(ShearCellConfig cfg) : cfg_(std::move(cfg)) {

@@ -52,9 +52,32 @@ struct ShearCellConfig {
   double eta = kUnset, dmin = kUnset, dmax = kUnset;  ///< of the distribution, when known
 };
 
-/// Checks every physical parameter; throws UsageError naming the flag and the valid range.
-/// Includes the collision-overlap bound below (docs/shear-sim.md, "Collision overlap").
+/// Checks every physical parameter; throws UsageError naming the flag and the valid range:
+/// validate_model() and validate_at_pressure().
 void validate(const ShearCellConfig& c);
+/// The contact model, time step, collision bounds (docs/shear-sim.md, "Collision overlap"),
+/// geometry and run length: what the Lees-Edwards box shares with the cell.
+void validate_model(const ShearCellConfig& c);
+/// The bounds that need the imposed pressure (the cell's, or the box's optional --pressure):
+/// a steady state exists (kinetic_bound.h, steady_shear_refusal; docs/extremes.md, bound 5) and
+/// the static overlap estimate is at most kMaxStaticOverlapEstimate (bound 6).
+void validate_at_pressure(const ShearCellConfig& c);
+
+/// Estimated largest static overlap of the loaded packing, relative to the smallest diameter
+/// (docs/extremes.md, bound 6): a chain of largest grains carries about P d_max^2 per contact and
+/// can press it onto a smallest grain, delta = F / k_n, so
+///   S = kStaticOverlapCoefficient (d_max/d_aw) (d_max/d_min) / kappa,   kappa = k_n/(P d_aw).
+/// Measured largest overlaps at I <= 0.1: mono 6.7/kappa (kappa = 1e2, I = 1e-4), the widest D3
+/// (10:1) 3.7 (d_max/d_aw)(d_max/d_min)/kappa (kappa = 1e3, I = 0.1, both pressures).
+double static_overlap_estimate(const ShearCellConfig& c);
+/// The largest measured coefficient, rounded up (mono): S is an upper estimate.
+inline constexpr double kStaticOverlapCoefficient = 7.0;
+/// Refusal above S = 0.25: the static overlaps would reach the blow-up check (half the smaller
+/// radius). For equal spheres that is kappa < 28 (the former bound was kappa >= 10).
+inline constexpr double kMaxStaticOverlapEstimate = 0.25;
+/// Warning above S = 0.05, the extremes grid's accuracy bound on the largest overlap (mono:
+/// kappa < 140).
+inline constexpr double kWarnStaticOverlapEstimate = 0.05;
 
 /// Estimated largest collision overlap of a sheared packing, relative to the smallest diameter
 /// (docs/shear-sim.md): two largest grains on neighbouring layers approach at the shear velocity
@@ -110,12 +133,15 @@ inline constexpr double kWarnCollisionOmegaLargest = 0.0125;
 inline constexpr double kWarnNearMonodisperse = 1.2;
 
 /// Warnings for a valid configuration (one sentence each, naming the flags), for the tool to print
-/// on stderr: the collision number omega_L above kWarnCollisionOmegaLargest; a near-monodisperse GSD
-/// (d_max/d_min < kWarnNearMonodisperse), which crystallises in the cell.
+/// on stderr: the collision number omega_L above kWarnCollisionOmegaLargest; pressure_warnings();
+/// a near-monodisperse GSD (d_max/d_min < kWarnNearMonodisperse), which crystallises in the cell.
 std::vector<std::string> warnings(const ShearCellConfig &c);
 /// The collision part of warnings() alone (omega_L above kWarnCollisionOmegaLargest; no
 /// geometry): what applies to any scene with these grains, rate and stiffness.
 std::vector<std::string> collision_warnings(const ShearCellConfig &c);
+/// The part of warnings() that needs the imposed pressure: the static overlap estimate above
+/// kWarnStaticOverlapEstimate, and I_cw above kWarnSteadyShearFraction of the steady-state bound.
+std::vector<std::string> pressure_warnings(const ShearCellConfig &c);
 
 /// What the run loop asks of its caller (the tool): all optional.
 struct RunHooks {
