@@ -16,7 +16,8 @@
 # cell's wall slip), the bulk I = I_cw x that ratio, the kinetic theory's I at the measured phi_s
 # (the formula of kinetic_bound.h, repeated below for the table only), sigma_n + kinetic part
 # over P; steady-extract's verdict (steady, plateau start; --min-n-eff 8) and the gap H at strain
-# 5 and at the end (dilation without end: H keeps growing).
+# 5 and at the end (dilation without end: H keeps growing); the largest overlap (of the smaller
+# diameter) and the energy residual (W - dE - D)/W over the second half, as run-validation.sh.
 set -euo pipefail
 BIN=${1:-build/bin}
 OUT=${2:-validation/out/steady-bound}
@@ -53,7 +54,7 @@ KT='function kt(phi, e,   g, et, pg, f1, f2, f5, sp) { sp = sqrt(3.1415926535897
       f2 = 5 * sp / 96 * ((1 + 1.6 * et * pg) * (1 + 1.6 * et * (3 * et - 2) * pg) / (et * (2 - et) * g) + 768 / (25 * 3.141592653589793) * et * phi * pg)
       f5 = 12 / sp * (1 - e * e) * phi * pg; return sqrt(f5 / (f1 * f2)) }
     function ktmax(e,   p, m, v) { m = 0; for (p = 0.001; p <= 0.64; p += 0.001) { v = kt(p, e); if (v > m) m = v }; return m }'
-printf 'case\texit\twall_s\te_n\tmu_p\tI_cw\te_eff\tI_max\tI_over_I_max\tphi_s\tbulk_rate_over_rate\tI_bulk\tI_kt_at_phi\tI_bulk_over_I_kt\tsigma_over_P\tsteady\tplateau_start\tgap_at_5\tgap_end\n' >"$OUT/summary.tsv"
+printf 'case\texit\twall_s\te_n\tmu_p\tI_cw\te_eff\tI_max\tI_over_I_max\tphi_s\tbulk_rate_over_rate\tI_bulk\tI_kt_at_phi\tI_bulk_over_I_kt\tsigma_over_P\tsteady\tplateau_start\tgap_at_5\tgap_end\tmax_overlap\tenergy_residual\n' >"$OUT/summary.tsv"
 for done in "$OUT"/*.done; do
   name=$(basename "$done" .done)
   read -r rc ws I mu en <"$done"
@@ -65,11 +66,16 @@ for done in "$OUT"/*.done; do
     /^#/ { next }
     !h { for (k = 1; k <= NF; k++) c[$k] = k; h = 1; next }
     { s = $c["strain"]; H = $c["height"]; if (s <= 5) H5 = H
+      if ($c["max_overlap"] + 0 > mo) mo = $c["max_overlap"] + 0
+      if (s >= 15) { e = $c["kinetic_energy"] + $c["elastic_energy"]
+        if (!m) { w0 = $c["plate_work"]; d0 = $c["energy_dissipated"]; e0 = e; m = 1 }
+        w1 = $c["plate_work"]; d1 = $c["energy_dissipated"]; e1 = e }
       if (s >= 20) { n++; phi += $c["phi_s"]; g += $c["shear_rate_measured"]; sn += $c["sigma_n"] + $c["sigma_kin_zz"] } }
     END { ee = en - 1.5 * mu * exp(-3 * mu); if (ee < 0) ee = 0; im = ktmax(ee)
-          if (rc != 0 || n == 0) { printf "%s\t%s\t%s\t%s\t%s\t%s\t%.3f\t%.3f\t%.2f\tnan\tnan\tnan\tnan\tnan\tnan\t%s\tnan\tnan\n", name, (rc == 2 ? "2 (refused)" : rc), ws, en, mu, I, ee, im, I / im, verdict; exit }
+          res = (m && w1 != w0) ? sprintf("%.2g", ((w1 - w0) - (e1 - e0) - (d1 - d0)) / (w1 - w0)) : "nan"
+          if (rc != 0 || n == 0) { printf "%s\t%s\t%s\t%s\t%s\t%s\t%.3f\t%.3f\t%.2f\tnan\tnan\tnan\tnan\tnan\tnan\t%s\tnan\tnan\tnan\tnan\n", name, (rc == 2 ? "2 (refused)" : rc), ws, en, mu, I, ee, im, I / im, verdict; exit }
           phi /= n; br = g / n / r; ik = kt(phi, ee)
-          printf "%s\t%s\t%s\t%s\t%s\t%s\t%.3f\t%.3f\t%.2f\t%.3f\t%.2f\t%.3f\t%.3f\t%.2f\t%.2f\t%s\t%.3f\t%.3f\n", name, rc, ws, en, mu, I, ee, im, I / im,
-                 phi, br, I * br, ik, I * br / ik, sn / n / P, verdict, H5, H }' "$OUT/$name.tsv" >>"$OUT/summary.tsv"
+          printf "%s\t%s\t%s\t%s\t%s\t%s\t%.3f\t%.3f\t%.2f\t%.3f\t%.2f\t%.3f\t%.3f\t%.2f\t%.2f\t%s\t%.3f\t%.3f\t%.3g\t%s\n", name, rc, ws, en, mu, I, ee, im, I / im,
+                 phi, br, I * br, ik, I * br / ik, sn / n / P, verdict, H5, H, mo, res }' "$OUT/$name.tsv" >>"$OUT/summary.tsv"
 done
 column -t -s $'\t' "$OUT/summary.tsv"
