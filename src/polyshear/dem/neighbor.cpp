@@ -7,6 +7,10 @@
 
 #include "polyshear/core/errors.h"
 
+#ifdef POLYSHEAR_HAVE_OPENMP
+#include <omp.h>
+#endif
+
 namespace polyshear::dem {
 
 namespace {
@@ -24,15 +28,30 @@ inline int cell_coord(double v, double w, int n) {
   return std::clamp(c, 0, n - 1);
 }
 
-void finish_csr(std::size_t n, std::vector<std::pair<int, int>>& pairs, PairList& out) {
+/// The CSR list of the pairs found (in any order, over any number of vectors): counting sort by
+/// row, then every row sorted by j, so the result does not depend on the search order.
+void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>>>& found, PairList& out, int threads) {
   out.start.assign(n + 1, 0);
-  for (const auto& pr : pairs) ++out.start[static_cast<std::size_t>(pr.first) + 1];
+  std::size_t total = 0;
+  for (const auto& pairs : found) {
+    total += pairs.size();
+    for (const auto& pr : pairs) ++out.start[static_cast<std::size_t>(pr.first) + 1];
+  }
   for (std::size_t i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
-  out.j.assign(pairs.size(), 0);
+  out.j.assign(total, 0);
   std::vector<int> fill(out.start.begin(), out.start.end() - 1);
-  for (const auto& pr : pairs) out.j[static_cast<std::size_t>(fill[static_cast<std::size_t>(pr.first)]++)] = pr.second;
-  for (std::size_t i = 0; i < n; ++i)
-    std::sort(out.j.begin() + out.start[i], out.j.begin() + out.start[i + 1]);
+  for (const auto& pairs : found)
+    for (const auto& pr : pairs) out.j[static_cast<std::size_t>(fill[static_cast<std::size_t>(pr.first)]++)] = pr.second;
+  int* const J = out.j.data();
+  const int* const S = out.start.data();
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (std::size_t i = 0; i < n; ++i) std::sort(J + S[i], J + S[i + 1]);
+}
+
+void finish_csr(std::size_t n, std::vector<std::pair<int, int>>& pairs, PairList& out) {
+  std::vector<std::vector<std::pair<int, int>>> found(1);
+  found[0].swap(pairs);
+  finish_csr(n, found, out, 1);
 }
 
 /// Spreads the low 21 bits of v to every third bit (Morton code).
@@ -73,15 +92,15 @@ std::vector<int> spatial_order(const Particles& p, const Box& box) {
   return perm;
 }
 
-void build_pairs(const Particles& p, const Box& box, double skin, PairList& out) {
+void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads) {
   const std::size_t n = p.size();
-  std::vector<std::pair<int, int>> pairs;
   const std::size_t hint = std::max(out.j.size(), out.j.capacity());  // e.g. the previous list size
-  pairs.reserve(hint + hint / 4 + 16);
   if (n == 0) {
-    finish_csr(0, pairs, out);
+    std::vector<std::pair<int, int>> none;
+    finish_csr(0, none, out);
     return;
   }
+  const int nt = std::max(threads, 1);
   const auto [rmin_it, rmax_it] = std::minmax_element(p.radius.begin(), p.radius.end());
   const double rmin = *rmin_it, rmax = *rmax_it;
   const double reach = 2 * rmax + skin;
@@ -146,12 +165,23 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out)
       lv[L].items[static_cast<std::size_t>(fill[L][cell_of[i]]++)] = static_cast<int>(i);
     }
   }
-  // Search.
-  std::vector<int> xs, ys, zs;
+  // Search: grains split into contiguous ranges, one per thread, each with its own pair vector
+  // (finish_csr makes the same list from any split).
   const bool le = box.lees_edwards && box.periodic_z;
-  std::vector<std::vector<int>> le_xs;  // Lees-Edwards: the x cells of each z layer
   const double hlx = 0.5 * box.lx, hly = 0.5 * box.ly, hlz = 0.5 * box.lz;
-  for (std::size_t i = 0; i < n; ++i) {
+  std::vector<std::vector<std::pair<int, int>>> found(static_cast<std::size_t>(nt));
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+#ifdef POLYSHEAR_HAVE_OPENMP
+  const auto t = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
+#else
+  const std::size_t t = 0, team = 1;
+#endif
+  std::vector<std::pair<int, int>>& pairs = found[t];
+  pairs.reserve((hint + hint / 4) / team + 16);
+  std::vector<int> xs, ys, zs;
+  std::vector<std::vector<int>> le_xs;  // Lees-Edwards: the x cells of each z layer
+  for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
     for (int L = 0; L <= level[i]; ++L) {
       const Level& g = lv[static_cast<std::size_t>(L)];
@@ -215,7 +245,8 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out)
           }
     }
   }
-  finish_csr(n, pairs, out);
+  }
+  finish_csr(n, found, out, nt);
 }
 
 void build_pairs_brute_force(const Particles& p, const Box& box, double skin, PairList& out) {

@@ -26,8 +26,9 @@ struct PairList {
 
 /// Builds the pair list with the hierarchical grid. Requires lx, ly (and lz when periodic) of at
 /// least 2 (2 r_max + skin), so that a pair interacts through at most one periodic image.
-/// Throws UsageError otherwise.
-void build_pairs(const Particles& p, const Box& box, double skin, PairList& out);
+/// Throws UsageError otherwise. threads: OpenMP threads of the search (the list is the same for
+/// every value).
+void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads = 1);
 
 /// Spatial order of the grains (storage sorting, issue 4): a permutation perm with perm[s] = the
 /// current index of the grain that goes to slot s, in the Morton (Z-order) sequence of a grid of

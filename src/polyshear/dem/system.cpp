@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <sstream>
 #include <type_traits>
 
@@ -41,7 +42,6 @@ struct Top2 {
   }
   void merge(const Top2& o) { add(o.a), add(o.b); }
 };
-#pragma omp declare reduction(top2 : Top2 : omp_out.merge(omp_in)) initializer(omp_priv = Top2{})
 
 /// Velocity of the dashpot at the force time t + dt, per component (contact_law.h, "Velocity of
 /// the dashpot"): v(t + dt/2) + (dt/2) [(1 + beta) a(t) - beta a(t - dt)], beta = kDashpotBeta,
@@ -51,28 +51,27 @@ inline double dashpot_velocity(double v_half, double half_dt_over_m, double f, d
   return v_half + half_dt_over_m * ((1 + kDashpotBeta) * f - kDashpotBeta * f_old);
 }
 
-/// Half kick v += (h/m) f, w += (h/I) t of grains [0, n): element-wise, so it vectorises (restrict
+/// Half kick v += (h/m) f, w += (h/I) t of grains [a, b): element-wise, so it vectorises (restrict
 /// pointers, OpenMP simd) without changing any result. (A separate loop: fused into the drift and
 /// check loops, which do not vectorise, it was 20 % slower on a dilute column, docs/performance.md.)
-inline void half_kick(Particles& p, double h, int nt) {
-  const std::size_t n = p.size();
+inline void half_kick(Particles& p, double h, std::size_t a, std::size_t b) {
   double *__restrict vx = p.vx.data(), *__restrict vy = p.vy.data(), *__restrict vz = p.vz.data();
   double *__restrict wx = p.wx.data(), *__restrict wy = p.wy.data(), *__restrict wz = p.wz.data();
   const double *__restrict fx = p.fx.data(), *__restrict fy = p.fy.data(), *__restrict fz = p.fz.data();
   const double *__restrict tx = p.tx.data(), *__restrict ty = p.ty.data(), *__restrict tz = p.tz.data();
   const double *__restrict im = p.inv_mass.data(), *__restrict ii = p.inv_inertia.data();
-#pragma omp parallel for simd schedule(static) num_threads(nt)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double a = im[i] * h, b = ii[i] * h;
-    vx[i] += fx[i] * a, vy[i] += fy[i] * a, vz[i] += fz[i] * a;
-    wx[i] += tx[i] * b, wy[i] += ty[i] * b, wz[i] += tz[i] * b;
+#pragma omp simd
+  for (std::size_t i = a; i < b; ++i) {
+    const double ca = im[i] * h, cb = ii[i] * h;
+    vx[i] += fx[i] * ca, vy[i] += fy[i] * ca, vz[i] += fz[i] * ca;
+    wx[i] += tx[i] * cb, wy[i] += ty[i] * cb, wz[i] += tz[i] * cb;
   }
 }
 
 /// Arrays and box constants of the pair kernel.
 struct PairGeo {
   const PackedGrain* P;  // positions, radii, predicted velocities (one cache line per grain)
-  const double *PVX, *PVY, *PVZ, *PWX, *PWY, *PWZ;  // velocities, angular velocities (mid-step)
+  const PackedVelocity* V;  // velocities, angular velocities (mid-step; one cache line per grain)
   double lx, ly, lz, hlx, hly, hlz, dt;
   bool pz;
   bool le = false;                 // Lees-Edwards box (Box::lees_edwards)
@@ -143,11 +142,11 @@ template <class Law>
   }
   const double ai = pi.r - 0.5 * c.delta, aj = pj.r - 0.5 * c.delta;
   // (ai w_i + aj w_j) x n
-  const double sx = ai * g.PWX[i] + aj * g.PWX[j], sy = ai * g.PWY[i] + aj * g.PWY[j],
-               sz = ai * g.PWZ[i] + aj * g.PWZ[j];
-  c.vx = g.PVX[i] - g.PVX[j] + du + (sy * c.nz - sz * c.ny);
-  c.vy = g.PVY[i] - g.PVY[j] + (sz * c.nx - sx * c.nz);
-  c.vz = g.PVZ[i] - g.PVZ[j] + (sx * c.ny - sy * c.nx);
+  const PackedVelocity &vi = g.V[i], &vj = g.V[j];
+  const double sx = ai * vi.wx + aj * vj.wx, sy = ai * vi.wy + aj * vj.wy, sz = ai * vi.wz + aj * vj.wz;
+  c.vx = vi.vx - vj.vx + du + (sy * c.nz - sz * c.ny);
+  c.vy = vi.vy - vj.vy + (sz * c.nx - sx * c.nz);
+  c.vz = vi.vz - vj.vz + (sx * c.ny - sy * c.nx);
   c.cn = cn;
   double fx, fy, fz, fn, de;
   law.evaluate(c, dt, h, fx, fy, fz, fn, de);
@@ -187,13 +186,15 @@ void System::rebuild_if_needed(bool force, bool moved) {
     const std::vector<int> ns = sort_storage();
     if (frictional() && !hist_.empty()) renumber_pairs(ns);
   }
+  const int nt = threads_for(n);
   PairList fresh;
   fresh.j.reserve(pairs_.size());  // size hint for build_pairs
-  build_pairs(p, box, skin, fresh);
+  build_pairs(p, box, skin, fresh, nt);
   const std::size_t np = fresh.size();
   // c_n = 2 xi sqrt(m_eff kn) (damping_coefficient), with xi(e_n) computed once.
   const double two_xi = 2.0 * damping_ratio(params.en);
   std::vector<double> cn(np);
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
   for (std::size_t i = 0; i < n; ++i)
     for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
       const auto j = static_cast<std::size_t>(fresh.j[static_cast<std::size_t>(k)]);
@@ -205,6 +206,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
     // Carry the tangential history of pairs present in both lists (rows sorted by j: merge).
     std::vector<double> h(3 * np, 0.0);
     if (!hist_.empty()) {
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
       for (std::size_t i = 0; i < n; ++i) {
         int a = pairs_.start[i];
         const int a_end = pairs_.start[i + 1];
@@ -229,7 +231,6 @@ void System::rebuild_if_needed(bool force, bool moved) {
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
   box.image_travel = 0;
   ++rebuilds;
-  build_transpose();
   wall_cand_valid_ = false;
   blk_threads_ = -1;
 }
@@ -247,7 +248,7 @@ std::vector<int> System::sort_storage() {
   };
   for (auto* v : p.arrays()) permute(*v);
   permute(fox_), permute(foy_), permute(foz_);
-  permute(pack_);
+  permute(pack_), permute(vel_);
   permute(id_);
   for (auto& w : wall_contacts_) w.i = ns[static_cast<std::size_t>(w.i)];
   std::sort(wall_contacts_.begin(), wall_contacts_.end(),
@@ -302,17 +303,6 @@ Particles System::particles() const {
   return q;
 }
 
-void System::build_transpose() {
-  const std::size_t n = p.size();
-  tr_start_.assign(n + 1, 0);
-  for (int j : pairs_.j) ++tr_start_[static_cast<std::size_t>(j) + 1];
-  for (std::size_t m = 0; m < n; ++m) tr_start_[m + 1] += tr_start_[m];
-  tr_k_.resize(pairs_.j.size());
-  std::vector<int> fill(tr_start_.begin(), tr_start_.end() - 1);
-  for (std::size_t k = 0; k < pairs_.j.size(); ++k)
-    tr_k_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pairs_.j[k])]++)] = static_cast<int>(k);
-}
-
 bool System::refresh_wall_candidates() {
   bool moved = wall_cand_z_.size() != walls.size();
   for (std::size_t w = 0; w < walls.size() && !moved; ++w)
@@ -344,19 +334,56 @@ void System::update_blocks(int nt) {
   const std::size_t nb = static_cast<std::size_t>(std::max(nt, 1));
   blk_.assign(nb + 1, n);
   blk_[0] = 0;
-  // Boundaries at chunk starts, about np/nb pairs per block.
-  std::size_t c = 0;
-  for (std::size_t b = 1; b < nb; ++b) {
-    const double target = static_cast<double>(np) * static_cast<double>(b) / static_cast<double>(nb);
-    while (c < n && static_cast<double>(pairs_.start[c]) < target) c += kChunk;
-    blk_[b] = std::min(c, n);
+  // Boundaries at chunk starts, about equal cost per block: its rows' pairs, the cross pairs it
+  // receives (evaluated twice, see pair_block) and half a pair per grain (the integrator).
+  // X[m]: pairs crossing the chunk boundary m kChunk (i < m kChunk <= j).
+  const std::size_t nc = (n + kChunk - 1) / kChunk;
+  std::vector<double> X(nc + 2, 0.0);
+  if (nb > 1) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+        const std::size_t lo = i / kChunk + 1, hi = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]) / kChunk;
+        if (lo <= hi) X[lo] += 1, X[hi + 1] -= 1;
+      }
+    for (std::size_t m = 1; m < X.size(); ++m) X[m] += X[m - 1];
   }
-  cross_.clear();
-  for (std::size_t b = 0; b + 1 < blk_.size(); ++b)
+  auto F = [&](std::size_t c) { return static_cast<double>(pairs_.start[c]) + 0.5 * static_cast<double>(c); };
+  auto cost = [&](std::size_t a, std::size_t e) { return F(e) - F(a) + X[a / kChunk]; };
+  for (std::size_t b = 1; b < nb; ++b) {
+    const std::size_t a = blk_[b - 1];
+    std::size_t c = a;
+    // The first chunk boundary from which this block costs at least its share of the rest.
+    while (c < n && cost(a, c) * static_cast<double>(nb - b) < cost(c, n)) c = std::min(c + kChunk, n);
+    blk_[b] = c;
+  }
+  // Cross pairs (j beyond the block of row i), numbered q in pair order; the receiving side's
+  // list sorted by (j, k), split by the block of j.
+  xq_start_.assign(nb + 1, 0);
+  xin_.clear();
+  std::size_t q = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    xq_start_[b] = q;
     for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i)
-      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k)
-        if (static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]) >= blk_[b + 1])
-          cross_.emplace_back(static_cast<std::size_t>(k), i);
+      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
+        const int j = pairs_.j[static_cast<std::size_t>(k)];
+        if (static_cast<std::size_t>(j) >= blk_[b + 1]) xin_.push_back({j, k, static_cast<int>(i), static_cast<int>(q++)});
+      }
+  }
+  xq_start_[nb] = q;
+  std::sort(xin_.begin(), xin_.end(), [](const CrossIn& a, const CrossIn& b) { return a.m != b.m ? a.m < b.m : a.k < b.k; });
+  xin_start_.assign(nb + 1, xin_.size());
+  for (std::size_t b = nb, e = xin_.size(); b-- > 0;) {
+    while (e > 0 && static_cast<std::size_t>(xin_[e - 1].m) >= blk_[b]) --e;
+    xin_start_[b] = e;
+  }
+  // The history the receivers read in the next evaluation: the current one.
+  if (frictional() && hist_.size() == 3 * np) {
+    xh_[0].resize(3 * q), xh_[1].resize(3 * q);
+    xh_cur_ = 0;
+    for (const CrossIn& e : xin_)
+      for (int d = 0; d < 3; ++d) xh_[0][3 * static_cast<std::size_t>(e.q) + d] = hist_[3 * static_cast<std::size_t>(e.k) + d];
+  }
+  slots_.assign(nb, ThreadSlot{});
   blk_threads_ = nt;
 }
 
@@ -370,21 +397,29 @@ int System::threads_for(std::size_t n) const {
 #endif
 }
 
+namespace {
+inline int thread_id() {
+#ifdef POLYSHEAR_HAVE_OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+}  // namespace
+
 template <class Law>
-void System::compute_forces(const Law& law, double packed_vmax1) {
+void System::compute_forces(const Law& law) {
   const std::size_t n = p.size();
   const auto t_start = Clock::now();
   // Predicted end-of-step velocities for the dashpot (dashpot_velocity, contact_law.h), from the
-  // forces F(t) and F(t - dt). (Packed by step_impl's drift loop
-  // when packed_vmax1 >= 0; then packed_vmax1 is the largest |v|_1.)
-  pack_.resize(n);
-  PackedGrain* const PK = pack_.data();
+  // forces F(t) and F(t - dt) (in a step, the drift loop packs them).
+  pack_.resize(n), vel_.resize(n);
   if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
-  double vmax1 = packed_vmax1 >= 0 ? packed_vmax1 : 0;  // largest |v|_1 (bounds the wall search)
-#pragma omp parallel for schedule(static) reduction(max : vmax1) num_threads(threads_for(n)) if (packed_vmax1 < 0)
-  for (std::size_t i = 0; i < (packed_vmax1 < 0 ? n : 0); ++i) {
+  double vmax1 = 0;  // largest |v|_1 (bounds the wall search)
+  for (std::size_t i = 0; i < n; ++i) {
     const double im = 0.5 * dt * p.inv_mass[i];
-    PackedGrain& q = PK[i];
+    vel_[i] = {p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i], 0, 0};
+    PackedGrain& q = pack_[i];
     q.x = p.x[i], q.y = p.y[i], q.z = p.z[i], q.r = p.radius[i];
     q.vx = dashpot_velocity(p.vx[i], im, p.fx[i], fox_[i]);
     q.vy = dashpot_velocity(p.vy[i], im, p.fy[i], foy_[i]);
@@ -392,55 +427,55 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
     fox_[i] = p.fx[i], foy_[i] = p.fy[i], foz_[i] = p.fz[i];
     vmax1 = std::max(vmax1, std::abs(p.vx[i]) + std::abs(p.vy[i]) + std::abs(p.vz[i]));
   }
-  double* const X = p.x.data();
-  double* const Z = p.z.data();
-  const double* R = p.radius.data();
-  // --- grain-grain pairs (CSR order, Newton's third law) ---------------------------------------
+  const int nt = threads_for(n);
+  update_blocks(nt);
+  chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
+#pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
+  for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b);
+  finish_pairs();
+  timing.pairs += seconds(t_start, Clock::now());
+  wall_forces(law, vmax1);
+}
+
+template <class Law>
+void System::pair_block(const Law& law, std::size_t b) {
   // Canonical order: every grain's force and torque are the sum of its pair terms in increasing
   // pair index, starting from zero (the order of one serial pass over the list that adds each
   // pair to i and subtracts it from j). The dissipated energy is summed per chunk of kChunk rows
-  // (in pair order) and the chunk sums in chunk order. Both orders are independent of the thread
-  // count, so every thread count gives the same bits.
+  // (in pair order) and the chunk sums in chunk order (finish_pairs). Both orders are independent
+  // of the thread count, so every thread count gives the same bits.
   //
-  // Threads: the rows are split into blocks (whole chunks, about equal pair counts). A pair whose
-  // j lies beyond the block of its row is a "cross" pair: phase A evaluates the cross pairs (any
-  // thread) and stores their results per pair; phase B runs each block serially: first the cross
-  // terms of earlier blocks onto the block's grains (a prefix of each grain's transposed list:
-  // they have the smallest pair indices), then the block's rows in order, evaluating in-block
-  // pairs and scattering them directly, and reading the stored results of its own cross pairs.
-  // With one thread there is a single block and no cross pair: a plain serial scatter.
+  // Threads: the rows are split into blocks (whole chunks, about equal pair counts), one per
+  // thread, and every grain's force and torque are written by the thread of its block only. A
+  // "cross" pair (j beyond the block of its row i) is evaluated twice, from the same inputs, so
+  // with the same bits: by the thread of j's block first (its terms have the smallest pair
+  // indices of j: a prefix of j's sum), and by the thread of i's block in row order, which alone
+  // updates the pair's history, overlap, force and dissipation. The first reads the history of
+  // the pair at the start of the step from xh_ (the row's thread writes the updated one into the
+  // other buffer; swapped in finish_pairs). No thread waits for another within the pair phase,
+  // and no per-pair cache line is written by two threads. With one thread there is a single
+  // block and no cross pair: a plain serial scatter.
   const std::size_t np = pairs_.size();
-  const int nt = threads_for(n);
-  update_blocks(nt);
+  const PackedGrain* const PK = pack_.data();
   const PairGeo g{PK,
-                  p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
+                  vel_.data(),
                   box.lx,    box.ly,    box.lz,    0.5 * box.lx, 0.5 * box.ly, 0.5 * box.lz,
                   dt,        box.periodic_z, box.lees_edwards, box.le_offset, box.le_velocity};
-  const std::size_t n_chunks = (n + kChunk - 1) / kChunk;
-  chunk_diss_.assign(n_chunks, 0.0);
-  if (!cross_.empty()) {
-    pair_diss_.resize(np);
-    if constexpr (Law::kHistory) pair_c_.resize(3 * np);
-  }
   // Raw pointers: the loops below write through them, and plain locals let the compiler keep
   // them in registers (no reloads of the vectors' data pointers after every store).
   const int* const PS = pairs_.start.data();
   const int* const PJ = pairs_.j.data();
-  const int* const TS = tr_start_.data();
-  const int* const TK = tr_k_.data();
   const double* const CN = pair_cn_.data();
   double* const PF = pair_f_.data();
   double* const PD = pair_delta_.data();
-  double* const PQ = pair_diss_.data();
-  double* const PC = Law::kHistory ? pair_c_.data() : nullptr;
   double* const HI = Law::kHistory ? hist_.data() : nullptr;
+  const double* const XR = Law::kHistory ? xh_[xh_cur_].data() : nullptr;  // read: step start
+  double* const XW = Law::kHistory ? xh_[1 - xh_cur_].data() : nullptr;     // write: updated
+  const double* R = p.radius.data();
   double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
   double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
   double* const CD = chunk_diss_.data();
-  const std::size_t* const BL = blk_.data();
-  const std::size_t n_blocks = blk_.size() - 1;
-  const std::pair<std::size_t, std::size_t>* const CR = cross_.data();
-  const std::size_t n_cross = cross_.size();
+  const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
   // The spring energy 0.5 kt |h|^2 a contact's tangential history holds (J). When the contact
   // opens the model drops the spring, so that energy is booked as dissipated (a released contact
   // can still hold a stretched spring: the dashpot's tensile force keeps the Coulomb cap open).
@@ -464,126 +499,108 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
     }
     return rel;
   };
-  // Energy dissipated by a touching pair in the step (kind 1 or 2): the law's, plus the spring of
-  // a contact that has just opened (kind 1 after a contact). One expression for both phases, so
-  // that the sums stay bitwise thread-independent.
-  auto step_diss = [&](const PairEval& o, std::size_t k) -> double {
-    return o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
-  };
-  std::size_t fail_k = np;  // first pair (in list order) whose overlap is too large
-#pragma omp parallel num_threads(nt) if (nt > 1)
-  {
-    std::size_t my_fail = np;
-    // Phase A: cross pairs.
-#pragma omp for schedule(static)
-    for (std::size_t q = 0; q < n_cross; ++q) {
-      const std::size_t k = CR[q].first, i = CR[q].second, j = static_cast<std::size_t>(PJ[k]);
-      PairEval o;
-      eval_pair(law, g, i, j, CN[k], Law::kHistory ? &HI[3 * k] : nullptr, o);
-      if (o.kind == 0) {
-        const double rel = clear(k);
-        if (rel != 0) PD[k] = -1, PQ[k] = rel;  // zero force; phase B books rel in list order
-        continue;
-      }
-      PQ[k] = step_diss(o, k);
-      PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
-      if (o.kind == 1) {
-        PD[k] = -1;  // marks a force without contact (reduced, never exported)
-        if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
-        continue;
-      }
-      PD[k] = o.delta;
-      if constexpr (Law::kHistory) PC[3 * k] = o.cx, PC[3 * k + 1] = o.cy, PC[3 * k + 2] = o.cz;
-      if (o.delta > kMaxOverlapFraction * std::min(R[i], R[j])) my_fail = std::min(my_fail, k);
+  std::fill(FX + b0, FX + b1, 0.0), std::fill(FY + b0, FY + b1, 0.0), std::fill(FZ + b0, FZ + b1, 0.0);
+  std::fill(TX + b0, TX + b1, 0.0), std::fill(TY + b0, TY + b1, 0.0), std::fill(TZ + b0, TZ + b1, 0.0);
+  // The j side of the cross pairs into this block (pairs of earlier blocks' rows, increasing k).
+  for (std::size_t e = xin_start_[b]; e < xin_start_[b + 1]; ++e) {
+    const CrossIn& c = xin_[e];
+    const auto m = static_cast<std::size_t>(c.m), k = static_cast<std::size_t>(c.k);
+    double h[3] = {0, 0, 0};
+    if constexpr (Law::kHistory) {
+      const std::size_t q = 3 * static_cast<std::size_t>(c.q);
+      h[0] = XR[q], h[1] = XR[q + 1], h[2] = XR[q + 2];
     }
-    // Phase B: blocks.
-#pragma omp for schedule(static, 1)
-    for (std::size_t b = 0; b < n_blocks; ++b) {
-      const std::size_t b0 = BL[b], b1 = BL[b + 1];
-      const int kb = PS[b0];
-      if (b == 0) {
-        std::fill(FX + b0, FX + b1, 0.0), std::fill(FY + b0, FY + b1, 0.0), std::fill(FZ + b0, FZ + b1, 0.0);
-        std::fill(TX + b0, TX + b1, 0.0), std::fill(TY + b0, TY + b1, 0.0), std::fill(TZ + b0, TZ + b1, 0.0);
+    PairEval o;
+    eval_pair(law, g, static_cast<std::size_t>(c.i), m, CN[k], Law::kHistory ? h : nullptr, o);
+    if (o.kind == 0) continue;
+    FX[m] -= o.fx, FY[m] -= o.fy, FZ[m] -= o.fz;
+    if constexpr (Law::kHistory) {
+      if (o.kind == 2) {
+        const double aj = R[m] - 0.5 * o.delta;
+        TX[m] += aj * o.cx, TY[m] += aj * o.cy, TZ[m] += aj * o.cz;
       }
-      for (std::size_t m = b0; m < b1 && b > 0; ++m) {  // cross terms of earlier blocks (j side)
-        double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-        for (int q = TS[m]; q < TS[m + 1] && TK[q] < kb; ++q) {
-          const auto k = static_cast<std::size_t>(TK[q]);
-          const double dk = PD[k];
-          if (dk == 0) continue;
-          fx -= PF[3 * k], fy -= PF[3 * k + 1], fz -= PF[3 * k + 2];
-          if (Law::kHistory && dk > 0) {
-            const double aj = R[m] - 0.5 * dk;
-            tx += aj * PC[3 * k], ty += aj * PC[3 * k + 1], tz += aj * PC[3 * k + 2];
-          }
-        }
-        FX[m] = fx, FY[m] = fy, FZ[m] = fz, TX[m] = tx, TY[m] = ty, TZ[m] = tz;
-      }
-      for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
-        const std::size_t c1 = std::min(c0 + kChunk, b1);
-        double part = 0;
-        for (std::size_t i = c0; i < c1; ++i) {
-          double fx = FX[i], fy = FY[i], fz = FZ[i], tx = TX[i], ty = TY[i], tz = TZ[i];
-          const double ri = R[i];
-          const int k_end = PS[i + 1];
-          for (int kk = PS[i]; kk < k_end; ++kk) {
-            const auto k = static_cast<std::size_t>(kk);
-            const auto j = static_cast<std::size_t>(PJ[k]);
-            if (j >= b1) {  // cross pair: evaluated in phase A
-              const double dk = PD[k];
-              if (dk == 0) continue;
-              part += PQ[k];
-              fx += PF[3 * k], fy += PF[3 * k + 1], fz += PF[3 * k + 2];
-              if (Law::kHistory && dk > 0) {
-                const double ai = ri - 0.5 * dk;
-                tx += ai * PC[3 * k], ty += ai * PC[3 * k + 1], tz += ai * PC[3 * k + 2];
-              }
-              continue;
-            }
-            PairEval o;
-            eval_pair(law, g, i, j, CN[k], Law::kHistory ? &HI[3 * k] : nullptr, o);
-            if (o.kind == 0) {
-              const double rel = clear(k);
-              if (rel != 0) part += rel;
-              continue;
-            }
-            part += step_diss(o, k);
-            fx += o.fx, fy += o.fy, fz += o.fz;
-            FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
-            PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
-            if (o.kind == 1) {
-              PD[k] = -1;
-              if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
-              continue;
-            }
+    }
+  }
+  std::size_t my_fail = np;
+  std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
+  for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
+    const std::size_t c1 = std::min(c0 + kChunk, b1);
+    double part = 0;
+    for (std::size_t i = c0; i < c1; ++i) {
+      double fx = FX[i], fy = FY[i], fz = FZ[i], tx = TX[i], ty = TY[i], tz = TZ[i];
+      const double ri = R[i];
+      const int k_end = PS[i + 1];
+      for (int kk = PS[i]; kk < k_end; ++kk) {
+        const auto k = static_cast<std::size_t>(kk);
+        const auto j = static_cast<std::size_t>(PJ[k]);
+        const bool cross = j >= b1;
+        PairEval o;
+        eval_pair(law, g, i, j, CN[k], Law::kHistory ? &HI[3 * k] : nullptr, o);
+        if (o.kind == 0) {
+          const double rel = clear(k);
+          if (rel != 0) part += rel;
+        } else {
+          // Energy dissipated in the step: the law's, plus the spring of a contact that has
+          // just opened (kind 1 after a contact).
+          part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
+          fx += o.fx, fy += o.fy, fz += o.fz;
+          if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
+          PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
+          if (o.kind == 1) {
+            PD[k] = -1;  // marks a force without contact (reduced, never exported)
+            if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
+          } else {
             PD[k] = o.delta;
             if constexpr (Law::kHistory) {
-              const double ai = ri - 0.5 * o.delta, aj = R[j] - 0.5 * o.delta;
+              const double ai = ri - 0.5 * o.delta;
               tx += ai * o.cx, ty += ai * o.cy, tz += ai * o.cz;
-              TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
+              if (!cross) {
+                const double aj = R[j] - 0.5 * o.delta;
+                TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
+              }
             }
             if (o.delta > kMaxOverlapFraction * std::min(ri, R[j])) my_fail = std::min(my_fail, k);
           }
-          FX[i] = fx, FY[i] = fy, FZ[i] = fz, TX[i] = tx, TY[i] = ty, TZ[i] = tz;
         }
-        CD[c0 / kChunk] = part;
+        if constexpr (Law::kHistory) {
+          if (cross) {
+            XW[3 * xq] = HI[3 * k], XW[3 * xq + 1] = HI[3 * k + 1], XW[3 * xq + 2] = HI[3 * k + 2];
+            ++xq;
+          }
+        }
       }
+      FX[i] = fx, FY[i] = fy, FZ[i] = fz, TX[i] = tx, TY[i] = ty, TZ[i] = tz;
     }
-#pragma omp critical(polyshear_dem_failure)
-    fail_k = std::min(fail_k, my_fail);
+    CD[c0 / kChunk] = part;
   }
+  slots_[b].fail = my_fail;
+}
+
+void System::finish_pairs() {
+  const std::size_t np = pairs_.size();
+  std::size_t fail_k = np;  // first pair (in list order) whose overlap is too large
+  for (const ThreadSlot& s : slots_) fail_k = std::min(fail_k, s.fail);
   if (fail_k < np && failure_.empty()) {
     std::size_t i = 0;
-    while (static_cast<std::size_t>(PS[i + 1]) <= fail_k) ++i;
+    while (static_cast<std::size_t>(pairs_.start[i + 1]) <= fail_k) ++i;
     std::ostringstream m;
     m << "overlap " << pair_delta_[fail_k] << " m between particles " << id(i) << " and "
       << id(static_cast<std::size_t>(pairs_.j[fail_k]))
       << " exceeds " << kMaxOverlapFraction << " of the smaller radius";
     failure_ = m.str();
   }
-  for (std::size_t c = 0; c < n_chunks; ++c) dissipated += CD[c];
+  for (double d : chunk_diss_) dissipated += d;
+  xh_cur_ = 1 - xh_cur_;  // the histories written in this evaluation are read in the next
+}
+
+template <class Law>
+void System::wall_forces(const Law& law, double vmax1) {
   const auto t_pairs = Clock::now();
-  timing.pairs += seconds(t_start, t_pairs);
+  const std::size_t n = p.size();
+  const double* const X = p.x.data();
+  const double* const Z = p.z.data();
+  const double* const R = p.radius.data();
+  const PackedGrain* const PK = pack_.data();
   // --- walls (particle order, then wall, then feature) ---------------------------------------
   for (auto& w : walls) w.fx = w.fy = w.fz = 0;
   wall_scratch_.clear();
@@ -671,7 +688,6 @@ void System::compute_forces(const Law& law, double packed_vmax1) {
   for (const auto& w : walls) wall_work -= (w.fx * w.vx + w.fy * w.vy + w.fz * w.vz) * dt;
   timing.walls += seconds(t_pairs, Clock::now());
 }
-
 void System::check_state() const {
   const std::size_t n = p.size();
   // Fast parallel scan; the serial loop below (which names the first culprit) runs only on a failure.
@@ -713,106 +729,172 @@ void System::step_impl(const Law& law) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
   const auto t0 = Clock::now();
+  // One parallel region per step (threads > 1; docs/performance.md): every thread owns the grains
+  // of its pair-list blocks (update_blocks) for the half kicks, the drift and the pair forces, so
+  // the threads meet only after the drift (the list check needs every displacement, the pair
+  // forces every position) and, with walls, around the serial wall loop.
+  //
   // Half kick and drift, fused with the Verlet-list displacement check: the gap of a pair can
   // have shrunk by at most |u_i| + |u_j| <= u_1 + u_2 (the two largest displacements since the
   // last build) plus the travel of the periodic images, so the list stays valid while
   // u_1 + u_2 + image travel < skin (Box::image_travel). (2 u_1, the usual bound, rebuilds
-  // earlier whenever one fast grain leads the others.)
-  bool moved = false;
-  double vmax1 = -1;  // >= 0: the drift loop packed the grains for the pair kernel
+  // earlier whenever one fast grain leads the others.) The drift also packs what the pair kernel
+  // reads: positions, radii and the predicted velocities from the forces of this and the
+  // previous evaluation.
   box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
-  {
-    Top2 top;  // the two largest squared displacements
-    const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
-    const bool pz = box.periodic_z;
-    double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
-    const double* const YR = y_ref_.data();
-    half_kick(p, h, threads_for(n));
-    double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
-    double* const VX = p.vx.data();
-    const double *const VY = p.vy.data(), *const VZ = p.vz.data();
-    const Box bx = box;
-    const double step = dt;
-    // Also packs what the pair kernel reads (compute_forces): positions, radii and the
-    // predicted velocities from the forces of this and the previous evaluation.
-    const bool pack = fox_.size() == n;
-    pack_.resize(n);
-    PackedGrain* const PK = pack_.data();
-    const double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
-    double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
-    const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
-    double vm = 0;
-#pragma omp parallel for schedule(static) reduction(top2 : top) reduction(max : vm) num_threads(threads_for(n))
-    for (std::size_t i = 0; i < n; ++i) {
-      double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
-      if (bx.lees_edwards) {
-        // Crossing z: re-enters shifted by the image offset with vx changed by the image
-        // velocity; its list reference moves with it, so x - XR stays the true displacement.
-        const int k = bx.wrap_le(x, y, z);
-        if (k != 0) {
-          VX[i] -= k * bx.le_velocity;
-          double xr = XR[i] - k * bx.le_offset;
-          Box::wrap1(xr, lx);
-          XR[i] = xr, ZR[i] -= k * lz;
-        }
-      } else {
-        bx.wrap(x, y, z);
+  if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
+  pack_.resize(n), vel_.resize(n);
+  const int nt = threads_for(n);
+  update_blocks(nt);
+  Clock::time_point t1, t2, t3;
+  bool rebuild = false;
+  double vmax1 = 0, zlo = -HUGE_VAL, zhi = HUGE_VAL;
+  int bad = 0;
+  // Pair forces, walls, second half kick and the scan for blow-ups, by the team of the calling
+  // parallel region (thread t of team).
+  auto tail = [&](std::size_t t, std::size_t team) {
+    const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
+    for (std::size_t b = t; b < nb2; b += team) pair_block(law, b);
+    if (!walls.empty()) {
+#pragma omp barrier
+      if (t == 0) {
+        finish_pairs();
+        t3 = Clock::now();
+        timing.pairs += seconds(t2, t3);
+        wall_forces(law, vmax1);
       }
-      PX[i] = x, PY[i] = y, PZ[i] = z;
-      const double dx = near_image(x - XR[i], lx, hx, true);
-      const double dy = near_image(y - YR[i], ly, hy, true);
-      const double dz = near_image(z - ZR[i], lz, hz, pz);
-      top.add(dx * dx + dy * dy + dz * dz);
-      if (pack) {
-        const double im = 0.5 * step * IM[i];
-        PackedGrain& q = PK[i];
-        q.x = x, q.y = y, q.z = z, q.r = RA[i];
-        q.vx = dashpot_velocity(VX[i], im, FX[i], OX[i]);
-        q.vy = dashpot_velocity(VY[i], im, FY[i], OY[i]);
-        q.vz = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
-        OX[i] = FX[i], OY[i] = FY[i], OZ[i] = FZ[i];
-        vm = std::max(vm, std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]));
-      }
+#pragma omp barrier
     }
-    if (pack) vmax1 = vm;
-    moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
-  }
-  for (auto& w : walls) {
-    w.z_base += w.vz * dt;
-    if (w.kind == Wall::Kind::kProfile) {
-      w.x_offset += w.vx * dt;
-      w.x_offset -= box.lx * std::floor(w.x_offset / box.lx);
-    }
-  }
-  time += dt;
-  ++step_count;
-  const auto t1 = Clock::now();
-  rebuild_if_needed(false, moved);
-  const auto t2 = Clock::now();
-  compute_forces(law, vmax1);
-  const auto t3 = Clock::now();
-  // Second half kick, fused with the fast scan of check_state (non-finite state, grain through
-  // a wall); check_state names the culprit only on a failure.
-  int bad = failure_.empty() ? 0 : 1;
-  {
-    // A grain is through a wall when side (z - z_base) <= 0, i.e. z <= zlo for a wall facing up
-    // (side +1) and z >= zhi for one facing down (side -1).
-    double zlo = -HUGE_VAL, zhi = HUGE_VAL;
-    for (const auto& w : walls) {
-      if (w.side > 0) zlo = std::max(zlo, w.z_base);
-      else if (w.side < 0) zhi = std::min(zhi, w.z_base);
-      else bad = 1;  // not a valid side: the full check below
-    }
-    half_kick(p, h, threads_for(n));
+    // Second half kick, fused with the fast scan of check_state (non-finite state, grain through
+    // a wall); check_state names the culprit only on a failure.
     const double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
     const double *const VX = p.vx.data(), *const VY = p.vy.data(), *const VZ = p.vz.data();
     const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
-#pragma omp parallel for schedule(static) reduction(| : bad) num_threads(threads_for(n))
-    for (std::size_t i = 0; i < n; ++i) {
-      const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
-      bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+    int my_bad = 0;
+    for (std::size_t b = t; b < nb2; b += team) {
+      if (t == 0 && b == 0 && walls.empty()) t3 = Clock::now();
+      half_kick(p, h, blk_[b], blk_[b + 1]);
+      for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i) {
+        const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
+        my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+      }
+    }
+    slots_[t].bad = my_bad;
+  };
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+    const auto t = static_cast<std::size_t>(thread_id());
+#ifdef POLYSHEAR_HAVE_OPENMP
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
+#else
+    const std::size_t team = 1;
+#endif
+    const std::size_t nb = blk_.size() - 1;
+    {
+      const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
+      const bool pz = box.periodic_z;
+      double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
+      const double* const YR = y_ref_.data();
+      double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
+      double* const VX = p.vx.data();
+      const double *const VY = p.vy.data(), *const VZ = p.vz.data();
+      const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
+      PackedVelocity* const PV = vel_.data();
+      const Box bx = box;
+      const double step = dt;
+      PackedGrain* const PK = pack_.data();
+      const double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
+      double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
+      const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
+      Top2 top;  // the two largest squared displacements
+      double vm = 0;
+      for (std::size_t b = t; b < nb; b += team) {
+        half_kick(p, h, blk_[b], blk_[b + 1]);
+        for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i) {
+          double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
+          if (bx.lees_edwards) {
+            // Crossing z: re-enters shifted by the image offset with vx changed by the image
+            // velocity; its list reference moves with it, so x - XR stays the true displacement.
+            const int k = bx.wrap_le(x, y, z);
+            if (k != 0) {
+              VX[i] -= k * bx.le_velocity;
+              double xr = XR[i] - k * bx.le_offset;
+              Box::wrap1(xr, lx);
+              XR[i] = xr, ZR[i] -= k * lz;
+            }
+          } else {
+            bx.wrap(x, y, z);
+          }
+          PX[i] = x, PY[i] = y, PZ[i] = z;
+          const double dx = near_image(x - XR[i], lx, hx, true);
+          const double dy = near_image(y - YR[i], ly, hy, true);
+          const double dz = near_image(z - ZR[i], lz, hz, pz);
+          top.add(dx * dx + dy * dy + dz * dz);
+          const double im = 0.5 * step * IM[i];
+          PackedGrain& q = PK[i];
+          q.x = x, q.y = y, q.z = z, q.r = RA[i];
+          q.vx = dashpot_velocity(VX[i], im, FX[i], OX[i]);
+          q.vy = dashpot_velocity(VY[i], im, FY[i], OY[i]);
+          q.vz = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
+          OX[i] = FX[i], OY[i] = FY[i], OZ[i] = FZ[i];
+          PackedVelocity& u = PV[i];
+          u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
+          vm = std::max(vm, std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]));
+        }
+      }
+      slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm;
+    }
+#pragma omp barrier
+    if (t == 0) {
+      // The reductions (order-independent), the walls, the list check and rebuild (serial).
+      Top2 top;
+      for (std::size_t s = 0; s < team; ++s) top.merge(Top2{slots_[s].top_a, slots_[s].top_b}), vmax1 = std::max(vmax1, slots_[s].vm);
+      const bool moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
+      for (auto& w : walls) {
+        w.z_base += w.vz * dt;
+        if (w.kind == Wall::Kind::kProfile) {
+          w.x_offset += w.vx * dt;
+          w.x_offset -= box.lx * std::floor(w.x_offset / box.lx);
+        }
+      }
+      // A grain is through a wall when side (z - z_base) <= 0, i.e. z <= zlo for a wall facing
+      // up (side +1) and z >= zhi for one facing down (side -1).
+      for (const auto& w : walls) {
+        if (w.side > 0) zlo = std::max(zlo, w.z_base);
+        else if (w.side < 0) zhi = std::min(zhi, w.z_base);
+        else bad = 1;  // not a valid side: the full check below
+      }
+      time += dt;
+      ++step_count;
+      t1 = t2 = Clock::now();
+      rebuild = moved;
+      if (!moved) chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
+    }
+#pragma omp barrier
+    if (!rebuild) tail(t, team);
+  }
+  if (rebuild) {
+    // The list is rebuilt between two parallel regions (its own loops are threaded too).
+    t1 = Clock::now();
+    rebuild_if_needed(false, true);
+    update_blocks(nt);
+    chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
+    t2 = Clock::now();
+#pragma omp parallel num_threads(nt) if (nt > 1)
+    {
+#ifdef POLYSHEAR_HAVE_OPENMP
+      tail(static_cast<std::size_t>(thread_id()), static_cast<std::size_t>(omp_get_num_threads()));
+#else
+      tail(0, 1);
+#endif
     }
   }
+  if (walls.empty()) {
+    finish_pairs();
+    timing.pairs += seconds(t2, t3);
+  }
+  for (const ThreadSlot& s : slots_) bad |= s.bad;
+  if (!failure_.empty()) bad = 1;
   if (bad) check_state();
   timing.integrate += seconds(t0, t1) + seconds(t3, Clock::now());
   timing.neighbor += seconds(t1, t2);
@@ -916,7 +998,6 @@ void System::load(std::istream& is) {
   sort_every = get<int>(is), get_vec(is, id_);
   if (id_.size() != p.size()) throw RuntimeFailure("checkpoint: corrupt grain-slot map");
   failure_.clear();
-  build_transpose();
   wall_cand_valid_ = false;
   blk_threads_ = -1;
 }

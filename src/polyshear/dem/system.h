@@ -53,6 +53,13 @@ struct alignas(64) PackedGrain {
   double x, y, z, r, vx, vy, vz, pad;
 };
 
+/// The mid-step velocity (m/s) and angular velocity (rad/s) of a grain as the pair kernel reads
+/// them (copied by the drift: the threads' second half kicks may then run while other threads
+/// still evaluate pairs with these grains).
+struct alignas(64) PackedVelocity {
+  double vx, vy, vz, wx, wy, wz, pad0, pad1;
+};
+
 /// Blow-up limits (docs/shear-sim.md): a run stops when an overlap exceeds this fraction of the
 /// smaller radius of the pair (or of the radius, against a wall), when a position or velocity is
 /// not finite, or when a centre crosses a wall's base.
@@ -125,15 +132,23 @@ class System {
   Particles particles() const;
 
  private:
+  /// Packs the grains, then pair and wall forces (outside step(): the initial evaluation).
   template <class Law>
-  void compute_forces(const Law& law, double packed_vmax1 = -1);
+  void compute_forces(const Law& law);
+  /// Pair forces of row block b (one thread; see the comment in system.cpp).
+  template <class Law>
+  void pair_block(const Law& law, std::size_t b);
+  /// After every block's pair_block: the overlap failure, the dissipation sum, the cross history.
+  void finish_pairs();
+  /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
+  template <class Law>
+  void wall_forces(const Law& law, double vmax1);
   template <class Law>
   void step_impl(const Law& law);
   /// Rebuilds the Verlet list when force or moved (the list is no longer valid: computed by the
   /// caller, see step_impl).
   void rebuild_if_needed(bool force, bool moved = false);
   void check_state() const;
-  void build_transpose();
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
   void update_blocks(int nt);
@@ -149,14 +164,28 @@ class System {
   std::vector<double> hist_;           // 3 per listed pair (frictional laws only)
   std::vector<double> pair_f_;         // 3 per listed pair: force on i of the last evaluation
   std::vector<double> pair_delta_;     // overlap per listed pair (0 when not touching)
-  std::vector<double> pair_diss_;      // energy dissipated per listed pair in the step (scratch)
-  std::vector<double> pair_c_;         // 3 per listed pair: n x f for the torques (scratch)
-  std::vector<int> tr_start_, tr_k_;   // transposed list: pairs k with j[k] = m, increasing k
-  // Threaded pair loop (compute_forces): row blocks (boundaries, multiples of kChunk), the cross
-  // pairs (k, i) whose j lies beyond the block of row i, and the dissipation per row chunk.
+  // Threads (step_impl, pair_block): row blocks (boundaries, multiples of kChunk), one per thread;
+  // the cross pairs (row i in an earlier block than j) numbered q in pair order (xq_start_: the
+  // first q of every block's rows), their receiving side sorted by (m = j, k) and split by the
+  // block of m (xin_start_), and the cross pairs' history at the start of the evaluation (xh_
+  // [xh_cur_], 3 per q; the other buffer receives the updated one); dissipation per row chunk.
   static constexpr std::size_t kChunk = 256;
+  struct CrossIn {
+    int m, k, i, q;
+  };
+  /// Per-thread results of a step (one cache line each).
+  struct alignas(64) ThreadSlot {
+    double top_a = 0, top_b = 0;  // the two largest squared displacements (m^2)
+    double vm = 0;                // the largest |v|_1 (m/s)
+    std::size_t fail = 0;         // first pair with a too large overlap (np: none)
+    int bad = 0;                  // a non-finite state or a grain through a wall
+  };
   std::vector<std::size_t> blk_;
-  std::vector<std::pair<std::size_t, std::size_t>> cross_;
+  std::vector<std::size_t> xq_start_, xin_start_;
+  std::vector<CrossIn> xin_;
+  std::vector<double> xh_[2];
+  int xh_cur_ = 0;
+  std::vector<ThreadSlot> slots_;
   std::vector<double> chunk_diss_;
   int blk_threads_ = -1;  // thread count the blocks were made for (-1: invalid)
   std::vector<std::pair<int, int>> wall_cand_;  // (grain, wall) within reach, sorted
@@ -164,6 +193,7 @@ class System {
   bool wall_cand_valid_ = false;
   std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the last build
   std::vector<PackedGrain> pack_;              // per step: positions, radii, predicted velocities
+  std::vector<PackedVelocity> vel_;            // per step: mid-step velocities (pair kernel)
   std::vector<double> fox_, foy_, foz_;        // forces of the previous evaluation
   // Wall contacts of the last evaluation, sorted by (i, wall, feature).
   struct WallContact {
