@@ -3,8 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
 #include <exception>
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 #include <type_traits>
 
 #ifdef POLYSHEAR_HAVE_OPENMP
@@ -30,6 +35,107 @@ inline double near_image(double d, double L, double half, bool periodic) {
   return d;
 }
 }  // namespace
+
+/// A persistent team of worker threads for System::step_impl (threads > 1): one job per step, run
+/// by the caller (thread 0) and the workers. Between jobs and at barriers a thread spins for up to
+/// kSpinSeconds before it sleeps (std::atomic wait, a futex), so that the synchronisation points of
+/// a step cost no sleep/wake-up round trip through the OS (OpenMP's passive waiting costs 15-180
+/// microseconds per region or barrier on the 2-vCPU VM, docs/performance.md), while a thread
+/// whose partner is descheduled on a busy machine wastes at most kSpinSeconds per wait.
+class Team {
+ public:
+  explicit Team(std::size_t n) : n_(n) {
+    for (std::size_t t = 1; t < n; ++t) th_.emplace_back([this, t] { worker(t); });
+  }
+  ~Team() {
+    stop_.store(true);
+    gen_.fetch_add(1);
+    wake(gen_);
+    for (auto& t : th_) t.join();
+  }
+  Team(const Team&) = delete;
+  Team& operator=(const Team&) = delete;
+  std::size_t size() const { return n_; }
+  /// Runs job(t) on every thread t of the team (the caller is t = 0) and returns when all are done.
+  void run(const std::function<void(std::size_t)>& job) {
+    job_ = &job;
+    done_.store(0);
+    gen_.fetch_add(1);
+    wake(gen_);
+    run_one(0);
+    for (unsigned d = done_.load(); d != n_ - 1; d = done_.load()) wait_change(done_, d);
+    job_ = nullptr;
+    if (error_) {
+      std::exception_ptr e = error_;
+      error_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+  /// Waits until every thread of the running job has arrived.
+  void barrier() {
+    const unsigned g = bar_gen_.load();
+    if (bar_count_.fetch_add(1) == n_ - 1) {
+      bar_count_.store(0);
+      bar_gen_.fetch_add(1);
+      wake(bar_gen_);
+    } else {
+      wait_change(bar_gen_, g);
+    }
+  }
+
+ private:
+  static constexpr double kSpinSeconds = 100e-6;
+  void run_one(std::size_t t) {
+    try {
+      (*job_)(t);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+  }
+  void worker(std::size_t t) {
+    unsigned seen = 0;
+    for (;;) {
+      wait_change(gen_, seen);
+      seen = gen_.load();
+      if (stop_.load()) return;
+      run_one(t);
+      if (done_.fetch_add(1) + 1 == n_ - 1) wake(done_);
+    }
+  }
+  /// Returns once a differs from old: spins (bounded), then sleeps.
+  void wait_change(std::atomic<unsigned>& a, unsigned old) {
+    const auto t0 = Clock::now();
+    for (unsigned k = 1; a.load() == old; ++k) {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+      if (k % 256 == 0 && seconds(t0, Clock::now()) > kSpinSeconds) {
+        sleepers_.fetch_add(1);
+        while (a.load() == old) a.wait(old);
+        sleepers_.fetch_sub(1);
+        return;
+      }
+    }
+  }
+  /// After a change of a: wakes its sleepers (a system call only when a thread sleeps).
+  void wake(std::atomic<unsigned>& a) {
+    if (sleepers_.load() > 0) a.notify_all();
+  }
+
+  const std::size_t n_;
+  std::vector<std::thread> th_;
+  const std::function<void(std::size_t)>* job_ = nullptr;
+  std::exception_ptr error_;
+  std::mutex error_mutex_;
+  alignas(64) std::atomic<unsigned> gen_{0};
+  alignas(64) std::atomic<unsigned> done_{0};
+  alignas(64) std::atomic<unsigned> bar_gen_{0};
+  alignas(64) std::atomic<unsigned> bar_count_{0};
+  alignas(64) std::atomic<int> sleepers_{0};
+  std::atomic<bool> stop_{false};
+};
+
 
 namespace {
 /// The two largest values of a set (order-independent, so an OpenMP reduction of it gives the
@@ -385,6 +491,11 @@ void System::update_blocks(int nt) {
   }
   slots_.assign(nb, ThreadSlot{});
   blk_threads_ = nt;
+}
+
+Team* System::team_for(std::size_t n) {
+  if (!team_ || team_->size() != n) team_ = std::make_shared<Team>(n);
+  return team_.get();
 }
 
 int System::threads_for(std::size_t n) const {
@@ -750,20 +861,28 @@ void System::step_impl(const Law& law) {
   bool rebuild = false;
   double vmax1 = 0, zlo = -HUGE_VAL, zhi = HUGE_VAL;
   int bad = 0;
-  // Pair forces, walls, second half kick and the scan for blow-ups, by the team of the calling
-  // parallel region (thread t of team).
+  // The team (threads > 1): job(t) on every thread, sync() its barrier.
+  Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
+  auto sync = [tm] {
+    if (tm) tm->barrier();
+  };
+  auto run = [tm](const std::function<void(std::size_t)>& job) {
+    if (tm) tm->run(job);
+    else job(0);
+  };
+  // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team.
   auto tail = [&](std::size_t t, std::size_t team) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
     for (std::size_t b = t; b < nb2; b += team) pair_block(law, b);
     if (!walls.empty()) {
-#pragma omp barrier
+      sync();
       if (t == 0) {
         finish_pairs();
         t3 = Clock::now();
         timing.pairs += seconds(t2, t3);
         wall_forces(law, vmax1);
       }
-#pragma omp barrier
+      sync();
     }
     // Second half kick, fused with the fast scan of check_state (non-finite state, grain through
     // a wall); check_state names the culprit only on a failure.
@@ -781,14 +900,8 @@ void System::step_impl(const Law& law) {
     }
     slots_[t].bad = my_bad;
   };
-#pragma omp parallel num_threads(nt) if (nt > 1)
-  {
-    const auto t = static_cast<std::size_t>(thread_id());
-#ifdef POLYSHEAR_HAVE_OPENMP
-    const auto team = static_cast<std::size_t>(omp_get_num_threads());
-#else
-    const std::size_t team = 1;
-#endif
+  run([&](std::size_t t) {
+    const std::size_t team = tm ? tm->size() : 1;
     const std::size_t nb = blk_.size() - 1;
     {
       const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
@@ -844,7 +957,7 @@ void System::step_impl(const Law& law) {
       }
       slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm;
     }
-#pragma omp barrier
+    sync();
     if (t == 0) {
       // The reductions (order-independent), the walls, the list check and rebuild (serial).
       Top2 top;
@@ -870,9 +983,9 @@ void System::step_impl(const Law& law) {
       rebuild = moved;
       if (!moved) chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
     }
-#pragma omp barrier
+    sync();
     if (!rebuild) tail(t, team);
-  }
+  });
   if (rebuild) {
     // The list is rebuilt between two parallel regions (its own loops are threaded too).
     t1 = Clock::now();
@@ -880,14 +993,7 @@ void System::step_impl(const Law& law) {
     update_blocks(nt);
     chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
     t2 = Clock::now();
-#pragma omp parallel num_threads(nt) if (nt > 1)
-    {
-#ifdef POLYSHEAR_HAVE_OPENMP
-      tail(static_cast<std::size_t>(thread_id()), static_cast<std::size_t>(omp_get_num_threads()));
-#else
-      tail(0, 1);
-#endif
-    }
+    run([&](std::size_t t) { tail(t, tm ? tm->size() : 1); });
   }
   if (walls.empty()) {
     finish_pairs();

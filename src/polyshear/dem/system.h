@@ -9,6 +9,7 @@
 /// give bitwise-identical trajectories on any thread count.
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,8 @@
 #include "polyshear/dem/walls.h"
 
 namespace polyshear::dem {
+
+class Team;  // the worker threads of step() (system.cpp)
 
 /// One active contact, as exported for measurements.
 struct ContactRecord {
@@ -87,8 +90,9 @@ class System {
   double dissipated = 0;  ///< energy dissipated by dashpots and sliding since the start (J)
   double wall_work = 0;   ///< work done on the grains by the moving walls since the start (J)
   StepTimes timing;       ///< time split of step() (s), this process only
-  /// OpenMP threads of the force and integration loops (0: the OpenMP default; systems below 512
-  /// grains always run on one). The trajectory is bitwise the same for every value (every
+  /// Threads of step() (0: the OpenMP default number; systems below 512 grains always run on one):
+  /// a team of persistent worker threads (system.cpp, Team) for the step, OpenMP for the list
+  /// build and the initial evaluation. The trajectory is bitwise the same for every value (every
   /// reduction runs in a fixed order). Not part of checkpoints.
   int threads = 1;
   /// Storage sorting (issue 4, docs/performance.md): at every sort_every-th Verlet-list rebuild
@@ -151,6 +155,9 @@ class System {
   void check_state() const;
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
+  /// The team of n threads (made on first use; copies of a System share it, so copies must not
+  /// step concurrently).
+  Team* team_for(std::size_t n);
   void update_blocks(int nt);
   /// Moves the grains (and every per-grain array) to the slots of spatial_order(); returns the
   /// new slot of every old slot.
@@ -186,6 +193,7 @@ class System {
   std::vector<double> xh_[2];
   int xh_cur_ = 0;
   std::vector<ThreadSlot> slots_;
+  std::shared_ptr<Team> team_;
   std::vector<double> chunk_diss_;
   int blk_threads_ = -1;  // thread count the blocks were made for (-1: invalid)
   std::vector<std::pair<int, int>> wall_cand_;  // (grain, wall) within reach, sorted
