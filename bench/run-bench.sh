@@ -31,6 +31,12 @@
 #              scan: LE_COMPRESS=8000 LE_SHEAR=1000 NS="5000 20000 100000" in its own WORKDIR;
 #              4000 compression steps overlap too much at phi 0.658)
 #   SCAN       particle numbers of the size scan (compaction phase, see below) [""]
+#   AUTOGROUP_NICE  if set, written to /proc/self/autogroup first (Linux with
+#              sched_autogroup_enabled: nice values count only inside one session's autogroup,
+#              so a nice-19 job of another session takes a core's half from this benchmark;
+#              e.g. AUTOGROUP_NICE=-19 setsid -w bench/run-bench.sh gives the benchmark the CPU
+#              the way nice was meant to, and setsid keeps the change to the benchmark's own
+#              group) [""]
 #
 # Throughput columns: "p-steps/s wall" is particle-steps per second of wall-clock time (the
 # shear-sim summary line; LAMMPS's loop time); "p-steps/s cpu" divides by the CPU time of the
@@ -55,8 +61,13 @@
 # (cost and memory slope per particle). bench/size-scan.sh runs the same scan for several
 # binaries interleaved (before/after comparisons).
 set -euo pipefail
+if [ -n "${AUTOGROUP_NICE:-}" ]; then
+  echo "$AUTOGROUP_NICE" >/proc/self/autogroup || { echo "run-bench: cannot set the autogroup nice" >&2; exit 1; }
+fi
 BIN=${BIN:-build/bin}
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}  # spinning threads are ruinous on a shared machine
+# OpenMP runs only the neighbour build and the initial evaluation (the step has its own team of
+# threads that spins briefly, then sleeps); libgomp's default spinning is ruinous on a shared machine.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 NS=${NS:-"5000 20000"}
 WORKLOADS=${WORKLOADS:-"poly-le mono-le poly mono poly-mu0"}
 THREADS=${THREADS:-"1 2"}
@@ -231,4 +242,4 @@ if [ -n "$SCAN" ]; then
     printf "%-8s %7s %6s %11.4g %9.1f %9s\n" scan "$n" "$steps" "$v" "$(awk -v m="$v" 'BEGIN {print 1e9 / m}')" "$rss"
   done
 fi
-echo "# work directory: $WORK; load average: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+echo "# work directory: $WORK; load average: $(cut -d' ' -f1-3 /proc/loadavg); $(cat /proc/self/autogroup 2>/dev/null)" >&2

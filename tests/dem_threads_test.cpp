@@ -20,25 +20,27 @@ namespace {
 
 // 10 x 10 x 8 grains (radii in [2, 3.6] mm) on a lattice of 7.5 mm between two sawtooth plates that
 // approach each other, with random velocities: collisions, sliding and wall contacts in 300 steps.
-System lattice(double mu, int threads, std::uint64_t seed, int sort_every = 8) {
+System lattice(double mu, int threads, std::uint64_t seed, int sort_every = 8, bool periodic = false) {
   Rng rng(seed);
   const double a = 0.0075, L = 10 * a;
   System s;
-  s.box = Box{L, L, 1.0, false};
+  s.box = periodic ? Box{L, L, 8 * a, true} : Box{L, L, 1.0, false};
   s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, mu};
   for (int iz = 0; iz < 8; ++iz)
     for (int iy = 0; iy < 10; ++iy)
       for (int ix = 0; ix < 10; ++ix) {
         const double r = 0.002 + 0.0016 * rng.uniform();
-        s.p.add((ix + 0.5) * a, (iy + 0.5) * a, 0.019 + (iz + 0.5) * a, r, 2500);
+        s.p.add((ix + 0.5) * a, (iy + 0.5) * a, (periodic ? 0.0 : 0.019) + (iz + 0.5) * a, r, 2500);
       }
   for (std::size_t i = 0; i < s.p.size(); ++i) {
     s.p.vx[i] = 5 * (rng.uniform() - 0.5), s.p.vy[i] = 5 * (rng.uniform() - 0.5), s.p.vz[i] = 5 * (rng.uniform() - 0.5);
     s.p.wy[i] = (rng.uniform() - 0.5) / s.p.radius[i];
   }
-  s.walls.push_back(Wall::sawtooth(0.01, +1, 0.015, 0.008, 5));
-  s.walls.push_back(Wall::sawtooth(0.09, -1, 0.015, 0.008, 5));
-  s.walls[0].vz = 0.05, s.walls[1].vz = -0.05, s.walls[1].vx = 0.2;
+  if (!periodic) {
+    s.walls.push_back(Wall::sawtooth(0.01, +1, 0.015, 0.008, 5));
+    s.walls.push_back(Wall::sawtooth(0.09, -1, 0.015, 0.008, 5));
+    s.walls[0].vz = 0.05, s.walls[1].vz = -0.05, s.walls[1].vx = 0.2;
+  }
   const double m_min = 2500 * 4.0 / 3.0 * 3.14159 * 8e-9;
   s.dt = 0.02 * contact_time(s.params.kn, 0.5 * m_min, 0.5);
   s.skin = 0.0002;
@@ -73,6 +75,41 @@ TEST_SUITE("unit/dem") {
 }
 
 TEST_SUITE("unit/dem") {
+  TEST_CASE("threads: bitwise the one-thread trajectory in a periodic box (no walls: a thread's second kick may overlap another's pair loop)") {
+    // Without walls the threads do not meet between the pair loop and the second half kick; the
+    // pair loop must then read no velocity that another thread's kick is changing (the packed
+    // mid-step velocities), and cross pairs evaluated on both sides must see the same history.
+    for (const auto& [threads, mu] : {std::pair{2, 0.3}, {3, 0.3}, {2, 0.0}}) {
+      CAPTURE(threads);
+      CAPTURE(mu);
+      System a = lattice(mu, 1, 5, 8, true), b = lattice(mu, threads, 5, 8, true);
+      for (int k = 0; k < 300; ++k) a.step(), b.step();
+      CHECK(a.rebuilds > 10);
+      CHECK(a.contacts().size() > 50);
+      bool same = a.rebuilds == b.rebuilds && a.dissipated == b.dissipated;
+      for (std::size_t i = 0; i < a.p.size(); ++i)
+        same = same && a.p.x[i] == b.p.x[i] && a.p.z[i] == b.p.z[i] && a.p.vx[i] == b.p.vx[i] &&
+               a.p.wy[i] == b.p.wy[i] && a.p.tz[i] == b.p.tz[i];
+      CHECK(same);
+    }
+  }
+
+  TEST_CASE("threads: the threaded neighbour search gives the one-thread (and brute-force) list") {
+    System s = lattice(0.3, 1, 17, 8, true);
+    for (int k = 0; k < 50; ++k) s.step();  // disordered positions
+    PairList one, two, three, ref;
+    build_pairs(s.p, s.box, s.skin, one, 1);
+    build_pairs(s.p, s.box, s.skin, two, 2);
+    build_pairs(s.p, s.box, s.skin, three, 3);
+    build_pairs_brute_force(s.p, s.box, s.skin, ref);
+    CHECK(one.size() > 20);  // not a trivial list
+    CHECK(two.start == one.start);
+    CHECK(two.j == one.j);
+    CHECK(three.j == one.j);
+    CHECK(ref.start == one.start);
+    CHECK(ref.j == one.j);
+  }
+
   TEST_CASE("storage sorting: slots are a permutation, particles() undoes it, the list is the brute-force one") {
     System s = lattice(0.3, 1, 7, 2);
     const std::size_t n = s.p.size();

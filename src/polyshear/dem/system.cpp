@@ -176,8 +176,6 @@ inline void half_kick(Particles& p, double h, std::size_t a, std::size_t b) {
 
 /// Arrays and box constants of the pair kernel.
 struct PairGeo {
-  const PackedGrain* P;  // positions, radii, predicted velocities (one cache line per grain)
-  const PackedVelocity* V;  // velocities, angular velocities (mid-step; one cache line per grain)
   double lx, ly, lz, hlx, hly, hlz, dt;
   bool pz;
   bool le = false;                 // Lees-Edwards box (Box::lees_edwards)
@@ -199,13 +197,14 @@ inline double spring_energy(double kt, const double* h) {
   return 0.5 * kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
 }
 
-/// Evaluates pair (i, j) with damping coefficient cn; h is its tangential history (laws with
-/// history), updated in place for a contact (the caller clears it otherwise).
+/// Evaluates the pair of grains i and j (packed positions, radii and velocities pi, pj, vi, vj)
+/// with damping coefficient cn; h is its tangential history (laws with history), updated in place
+/// for a contact (the caller clears it otherwise).
 template <class Law>
-[[gnu::always_inline]] inline void eval_pair(const Law& law, const PairGeo& g, std::size_t i, std::size_t j, double cn,
-                      double* h, PairEval& o) {
+[[gnu::always_inline]] inline void eval_pair(const Law& law, const PairGeo& g, const PackedGrain& pi,
+                                             const PackedGrain& pj, const PackedVelocity& vi,
+                                             const PackedVelocity& vj, double cn, double* h, PairEval& o) {
   const double dt = g.dt;
-  const PackedGrain &pi = g.P[i], &pj = g.P[j];
   double dx = near_image(pj.x - pi.x, g.lx, g.hlx, true), dz = near_image(pj.z - pi.z, g.lz, g.hlz, g.pz);
   const double dy = near_image(pj.y - pi.y, g.ly, g.hly, true);
   double du = 0;  // Lees-Edwards: j's image k lz away in z is shifted by k le_off, moves at k le_vel
@@ -248,7 +247,6 @@ template <class Law>
   }
   const double ai = pi.r - 0.5 * c.delta, aj = pj.r - 0.5 * c.delta;
   // (ai w_i + aj w_j) x n
-  const PackedVelocity &vi = g.V[i], &vj = g.V[j];
   const double sx = ai * vi.wx + aj * vj.wx, sy = ai * vi.wy + aj * vj.wy, sz = ai * vi.wz + aj * vj.wz;
   c.vx = vi.vx - vj.vx + du + (sy * c.nz - sz * c.ny);
   c.vy = vi.vy - vj.vy + (sz * c.nx - sx * c.nz);
@@ -472,7 +470,7 @@ void System::update_blocks(int nt) {
     for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i)
       for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
         const int j = pairs_.j[static_cast<std::size_t>(k)];
-        if (static_cast<std::size_t>(j) >= blk_[b + 1]) xin_.push_back({j, k, static_cast<int>(i), static_cast<int>(q++)});
+        if (static_cast<std::size_t>(j) >= blk_[b + 1]) xin_.push_back({j, k, static_cast<int>(i), static_cast<int>(q++), 0});
       }
   }
   xq_start_[nb] = q;
@@ -482,12 +480,32 @@ void System::update_blocks(int nt) {
     while (e > 0 && static_cast<std::size_t>(xin_[e - 1].m) >= blk_[b]) --e;
     xin_start_[b] = e;
   }
-  // The history the receivers read in the next evaluation: the current one.
+  // Ghosts: every block's foreign grains (the j of its rows' cross pairs, then the i of the cross
+  // pairs it receives), each once, in the order the pair loop reads them; xo_[q]: the ghost slot
+  // of j and the receiving entry of cross pair q.
+  xo_.assign(q, {0, 0});
+  for (std::size_t e = 0; e < xin_.size(); ++e) xo_[static_cast<std::size_t>(xin_[e].q)].entry = static_cast<int>(e);
+  imp_.assign(nb, {});
+  ghost_.resize(nb);
+  std::vector<int> slot(n, -1);
+  for (std::size_t b = 0; b < nb; ++b) {
+    auto& imp = imp_[b];
+    auto take = [&](int g) {
+      int& s = slot[static_cast<std::size_t>(g)];
+      if (s < 0) s = static_cast<int>(imp.size()), imp.push_back(g);
+      return s;
+    };
+    for (std::size_t c = xq_start_[b]; c < xq_start_[b + 1]; ++c) xo_[c].slot = take(xin_[static_cast<std::size_t>(xo_[c].entry)].m);
+    for (std::size_t e = xin_start_[b]; e < xin_start_[b + 1]; ++e) xin_[e].slot = take(xin_[e].i);
+    for (int g : imp) slot[static_cast<std::size_t>(g)] = -1;
+    ghost_[b].resize(imp.size());
+  }
+  // The history the receivers read in the next evaluation (by receiving entry): the current one.
   if (frictional() && hist_.size() == 3 * np) {
     xh_[0].resize(3 * q), xh_[1].resize(3 * q);
     xh_cur_ = 0;
-    for (const CrossIn& e : xin_)
-      for (int d = 0; d < 3; ++d) xh_[0][3 * static_cast<std::size_t>(e.q) + d] = hist_[3 * static_cast<std::size_t>(e.k) + d];
+    for (std::size_t e = 0; e < xin_.size(); ++e)
+      for (int d = 0; d < 3; ++d) xh_[0][3 * e + static_cast<std::size_t>(d)] = hist_[3 * static_cast<std::size_t>(xin_[e].k) + static_cast<std::size_t>(d)];
   }
   slots_.assign(nb, ThreadSlot{});
   blk_threads_ = nt;
@@ -541,6 +559,7 @@ void System::compute_forces(const Law& law) {
   const int nt = threads_for(n);
   update_blocks(nt);
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
+  if (nt > 1) fill_ghosts(0, 1);
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
   for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b);
   finish_pairs();
@@ -568,9 +587,8 @@ void System::pair_block(const Law& law, std::size_t b) {
   // block and no cross pair: a plain serial scatter.
   const std::size_t np = pairs_.size();
   const PackedGrain* const PK = pack_.data();
-  const PairGeo g{PK,
-                  vel_.data(),
-                  box.lx,    box.ly,    box.lz,    0.5 * box.lx, 0.5 * box.ly, 0.5 * box.lz,
+  const PackedVelocity* const PV = vel_.data();
+  const PairGeo g{box.lx,    box.ly,    box.lz,    0.5 * box.lx, 0.5 * box.ly, 0.5 * box.lz,
                   dt,        box.periodic_z, box.lees_edwards, box.le_offset, box.le_velocity};
   // Raw pointers: the loops below write through them, and plain locals let the compiler keep
   // them in registers (no reloads of the vectors' data pointers after every store).
@@ -587,6 +605,8 @@ void System::pair_block(const Law& law, std::size_t b) {
   double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
   double* const CD = chunk_diss_.data();
   const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
+  const Ghost* const GH = ghost_[b].data();
+  const CrossOut* const XO = xo_.data();
   // The spring energy 0.5 kt |h|^2 a contact's tangential history holds (J). When the contact
   // opens the model drops the spring, so that energy is booked as dissipated (a released contact
   // can still hold a stretched spring: the dashpot's tensile force keeps the Coulomb cap open).
@@ -617,12 +637,10 @@ void System::pair_block(const Law& law, std::size_t b) {
     const CrossIn& c = xin_[e];
     const auto m = static_cast<std::size_t>(c.m), k = static_cast<std::size_t>(c.k);
     double h[3] = {0, 0, 0};
-    if constexpr (Law::kHistory) {
-      const std::size_t q = 3 * static_cast<std::size_t>(c.q);
-      h[0] = XR[q], h[1] = XR[q + 1], h[2] = XR[q + 2];
-    }
+    if constexpr (Law::kHistory) h[0] = XR[3 * e], h[1] = XR[3 * e + 1], h[2] = XR[3 * e + 2];
+    const Ghost& gi = GH[c.slot];
     PairEval o;
-    eval_pair(law, g, static_cast<std::size_t>(c.i), m, CN[k], Law::kHistory ? h : nullptr, o);
+    eval_pair(law, g, gi.g, PK[m], gi.v, PV[m], CN[k], Law::kHistory ? h : nullptr, o);
     if (o.kind == 0) continue;
     FX[m] -= o.fx, FY[m] -= o.fy, FZ[m] -= o.fz;
     if constexpr (Law::kHistory) {
@@ -633,58 +651,83 @@ void System::pair_block(const Law& law, std::size_t b) {
     }
   }
   std::size_t my_fail = np;
-  std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
-  for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
-    const std::size_t c1 = std::min(c0 + kChunk, b1);
-    double part = 0;
-    for (std::size_t i = c0; i < c1; ++i) {
-      double fx = FX[i], fy = FY[i], fz = FZ[i], tx = TX[i], ty = TY[i], tz = TZ[i];
-      const double ri = R[i];
-      const int k_end = PS[i + 1];
-      for (int kk = PS[i]; kk < k_end; ++kk) {
-        const auto k = static_cast<std::size_t>(kk);
-        const auto j = static_cast<std::size_t>(PJ[k]);
-        const bool cross = j >= b1;
-        PairEval o;
-        eval_pair(law, g, i, j, CN[k], Law::kHistory ? &HI[3 * k] : nullptr, o);
-        if (o.kind == 0) {
-          const double rel = clear(k);
-          if (rel != 0) part += rel;
-        } else {
-          // Energy dissipated in the step: the law's, plus the spring of a contact that has
-          // just opened (kind 1 after a contact).
-          part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
-          fx += o.fx, fy += o.fy, fz += o.fz;
-          if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
-          PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
-          if (o.kind == 1) {
-            PD[k] = -1;  // marks a force without contact (reduced, never exported)
-            if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
+  // The rows, in two compiled variants: with cross pairs (threads) and without (one block).
+  auto rows = [&](auto cross_pairs) {
+    constexpr bool kCross = decltype(cross_pairs)::value;
+    std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
+    for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
+      const std::size_t c1 = std::min(c0 + kChunk, b1);
+      double part = 0;
+      for (std::size_t i = c0; i < c1; ++i) {
+        double fx = FX[i], fy = FY[i], fz = FZ[i], tx = TX[i], ty = TY[i], tz = TZ[i];
+        const double ri = R[i];
+        const int k_end = PS[i + 1];
+        for (int kk = PS[i]; kk < k_end; ++kk) {
+          const auto k = static_cast<std::size_t>(kk);
+          const auto j = static_cast<std::size_t>(PJ[k]);
+          const bool cross = kCross && j >= b1;
+          const Ghost* const gj = cross ? &GH[XO[xq].slot] : nullptr;
+          PairEval o;
+          eval_pair(law, g, PK[i], cross ? gj->g : PK[j], PV[i], cross ? gj->v : PV[j], CN[k],
+                    Law::kHistory ? &HI[3 * k] : nullptr, o);
+          if (o.kind == 0) {
+            const double rel = clear(k);
+            if (rel != 0) part += rel;
           } else {
-            PD[k] = o.delta;
-            if constexpr (Law::kHistory) {
-              const double ai = ri - 0.5 * o.delta;
-              tx += ai * o.cx, ty += ai * o.cy, tz += ai * o.cz;
-              if (!cross) {
-                const double aj = R[j] - 0.5 * o.delta;
-                TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
+            // Energy dissipated in the step: the law's, plus the spring of a contact that has
+            // just opened (kind 1 after a contact).
+            part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
+            fx += o.fx, fy += o.fy, fz += o.fz;
+            if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
+            PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
+            if (o.kind == 1) {
+              PD[k] = -1;  // marks a force without contact (reduced, never exported)
+              if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
+            } else {
+              PD[k] = o.delta;
+              if constexpr (Law::kHistory) {
+                const double ai = ri - 0.5 * o.delta;
+                tx += ai * o.cx, ty += ai * o.cy, tz += ai * o.cz;
+                if (!cross) {
+                  const double aj = R[j] - 0.5 * o.delta;
+                  TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
+                }
               }
+              if (o.delta > kMaxOverlapFraction * std::min(ri, cross ? gj->g.r : R[j])) my_fail = std::min(my_fail, k);
             }
-            if (o.delta > kMaxOverlapFraction * std::min(ri, R[j])) my_fail = std::min(my_fail, k);
           }
-        }
-        if constexpr (Law::kHistory) {
           if (cross) {
-            XW[3 * xq] = HI[3 * k], XW[3 * xq + 1] = HI[3 * k + 1], XW[3 * xq + 2] = HI[3 * k + 2];
+            if constexpr (Law::kHistory) {
+              const std::size_t w = 3 * static_cast<std::size_t>(XO[xq].entry);
+              XW[w] = HI[3 * k], XW[w + 1] = HI[3 * k + 1], XW[w + 2] = HI[3 * k + 2];
+            }
             ++xq;
           }
         }
+        FX[i] = fx, FY[i] = fy, FZ[i] = fz, TX[i] = tx, TY[i] = ty, TZ[i] = tz;
       }
-      FX[i] = fx, FY[i] = fy, FZ[i] = fz, TX[i] = tx, TY[i] = ty, TZ[i] = tz;
+      CD[c0 / kChunk] = part;
     }
-    CD[c0 / kChunk] = part;
-  }
+  };
+  if (xq_start_[b] < xq_start_[b + 1]) rows(std::true_type{});
+  else rows(std::false_type{});
   slots_[b].fail = my_fail;
+}
+
+void System::fill_ghosts(std::size_t t, std::size_t team) {
+  const std::size_t nb = imp_.size();
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (imp_[b].empty()) continue;
+    const int* const I = imp_[b].data();
+    Ghost* const G = ghost_[b].data();
+    const std::size_t ni = imp_[b].size();
+    for (std::size_t s = 0; s < ni; ++s) {
+      const auto i = static_cast<std::size_t>(I[s]);
+      // The owner of grain i (the thread of its block) copies it.
+      const auto ob = static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), i) - blk_.begin()) - 1;
+      if (ob % team == t) G[s].g = pack_[i], G[s].v = vel_[i];
+    }
+  }
 }
 
 void System::finish_pairs() {
@@ -956,6 +999,7 @@ void System::step_impl(const Law& law) {
         }
       }
       slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm;
+      if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
     }
     sync();
     if (t == 0) {
@@ -993,7 +1037,14 @@ void System::step_impl(const Law& law) {
     update_blocks(nt);
     chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
     t2 = Clock::now();
-    run([&](std::size_t t) { tail(t, tm ? tm->size() : 1); });
+    run([&](std::size_t t) {
+      const std::size_t team = tm ? tm->size() : 1;
+      if (team > 1) {
+        fill_ghosts(t, team);
+        sync();
+      }
+      tail(t, team);
+    });
   }
   if (walls.empty()) {
     finish_pairs();

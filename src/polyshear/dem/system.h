@@ -144,6 +144,8 @@ class System {
   void pair_block(const Law& law, std::size_t b);
   /// After every block's pair_block: the overlap failure, the dissipation sum, the cross history.
   void finish_pairs();
+  /// Copies the grains of thread t's blocks into the other blocks' ghosts (team threads).
+  void fill_ghosts(std::size_t t, std::size_t team);
   /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
   template <class Law>
   void wall_forces(const Law& law, double vmax1);
@@ -178,7 +180,18 @@ class System {
   // [xh_cur_], 3 per q; the other buffer receives the updated one); dissipation per row chunk.
   static constexpr std::size_t kChunk = 256;
   struct CrossIn {
-    int m, k, i, q;
+    int m, k, i, q;  // grain of the block, pair, row grain, cross index
+    int slot;        // ghost slot of i in the block's ghosts
+  };
+  struct CrossOut {
+    int slot;   // ghost slot of j in the row block's ghosts
+    int entry;  // index of the receiving entry in xin_ (the history buffer's slot)
+  };
+  /// A grain of another block as a block's pair loop reads it (copied by its owner after the
+  /// drift, so that the pair loops read other threads' grains as one contiguous stream).
+  struct alignas(64) Ghost {
+    PackedGrain g;
+    PackedVelocity v;
   };
   /// Per-thread results of a step (one cache line each).
   struct alignas(64) ThreadSlot {
@@ -190,6 +203,9 @@ class System {
   std::vector<std::size_t> blk_;
   std::vector<std::size_t> xq_start_, xin_start_;
   std::vector<CrossIn> xin_;
+  std::vector<CrossOut> xo_;               // per cross pair q
+  std::vector<std::vector<int>> imp_;      // per block: its ghosts' grains (slot order)
+  std::vector<std::vector<Ghost>> ghost_;  // per block: its ghosts
   std::vector<double> xh_[2];
   int xh_cur_ = 0;
   std::vector<ThreadSlot> slots_;
