@@ -84,7 +84,10 @@ class Team {
   }
 
  private:
-  static constexpr double kSpinSeconds = 100e-6;
+  // 20 us: as fast as 100 us on an idle machine (poly-le 5000, 2 threads: 36-38 ns per
+  // particle-step either way), 2.3x faster on a busy one (a 1051-grain cell at nice 19 next to
+  // another session's jobs: 10.7 s against 24.9 s; docs/performance.md).
+  static constexpr double kSpinSeconds = 20e-6;
   void run_one(std::size_t t) {
     try {
       (*job_)(t);
