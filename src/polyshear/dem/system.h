@@ -9,6 +9,7 @@
 /// give bitwise-identical trajectories on any thread count.
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,8 @@
 #include "polyshear/dem/walls.h"
 
 namespace polyshear::dem {
+
+class Team;  // the worker threads of step() (system.cpp)
 
 /// One active contact, as exported for measurements.
 struct ContactRecord {
@@ -53,6 +56,13 @@ struct alignas(64) PackedGrain {
   double x, y, z, r, vx, vy, vz, pad;
 };
 
+/// The mid-step velocity (m/s) and angular velocity (rad/s) of a grain as the pair kernel reads
+/// them (copied by the drift: the threads' second half kicks may then run while other threads
+/// still evaluate pairs with these grains).
+struct alignas(64) PackedVelocity {
+  double vx, vy, vz, wx, wy, wz, pad0, pad1;
+};
+
 /// Blow-up limits (docs/shear-sim.md): a run stops when an overlap exceeds this fraction of the
 /// smaller radius of the pair (or of the radius, against a wall), when a position or velocity is
 /// not finite, or when a centre crosses a wall's base.
@@ -80,8 +90,9 @@ class System {
   double dissipated = 0;  ///< energy dissipated by dashpots and sliding since the start (J)
   double wall_work = 0;   ///< work done on the grains by the moving walls since the start (J)
   StepTimes timing;       ///< time split of step() (s), this process only
-  /// OpenMP threads of the force and integration loops (0: the OpenMP default; systems below 512
-  /// grains always run on one). The trajectory is bitwise the same for every value (every
+  /// Threads of step() (0: the OpenMP default number; systems below 512 grains always run on one):
+  /// a team of persistent worker threads (system.cpp, Team) for the step, OpenMP for the list
+  /// build and the initial evaluation. The trajectory is bitwise the same for every value (every
   /// reduction runs in a fixed order). Not part of checkpoints.
   int threads = 1;
   /// Storage sorting (issue 4, docs/performance.md): at every sort_every-th Verlet-list rebuild
@@ -125,17 +136,30 @@ class System {
   Particles particles() const;
 
  private:
+  /// Packs the grains, then pair and wall forces (outside step(): the initial evaluation).
   template <class Law>
-  void compute_forces(const Law& law, double packed_vmax1 = -1);
+  void compute_forces(const Law& law);
+  /// Pair forces of row block b (one thread; see the comment in system.cpp).
+  template <class Law>
+  void pair_block(const Law& law, std::size_t b);
+  /// After every block's pair_block: the overlap failure, the dissipation sum, the cross history.
+  void finish_pairs();
+  /// Copies the grains of thread t's blocks into the other blocks' ghosts (team threads).
+  void fill_ghosts(std::size_t t, std::size_t team);
+  /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
+  template <class Law>
+  void wall_forces(const Law& law, double vmax1);
   template <class Law>
   void step_impl(const Law& law);
   /// Rebuilds the Verlet list when force or moved (the list is no longer valid: computed by the
   /// caller, see step_impl).
   void rebuild_if_needed(bool force, bool moved = false);
   void check_state() const;
-  void build_transpose();
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
+  /// The team of n threads (made on first use; copies of a System share it, so copies must not
+  /// step concurrently).
+  Team* team_for(std::size_t n);
   void update_blocks(int nt);
   /// Moves the grains (and every per-grain array) to the slots of spatial_order(); returns the
   /// new slot of every old slot.
@@ -149,14 +173,43 @@ class System {
   std::vector<double> hist_;           // 3 per listed pair (frictional laws only)
   std::vector<double> pair_f_;         // 3 per listed pair: force on i of the last evaluation
   std::vector<double> pair_delta_;     // overlap per listed pair (0 when not touching)
-  std::vector<double> pair_diss_;      // energy dissipated per listed pair in the step (scratch)
-  std::vector<double> pair_c_;         // 3 per listed pair: n x f for the torques (scratch)
-  std::vector<int> tr_start_, tr_k_;   // transposed list: pairs k with j[k] = m, increasing k
-  // Threaded pair loop (compute_forces): row blocks (boundaries, multiples of kChunk), the cross
-  // pairs (k, i) whose j lies beyond the block of row i, and the dissipation per row chunk.
+  // Threads (step_impl, pair_block): row blocks (boundaries, multiples of kChunk), one per thread;
+  // the cross pairs (row i in an earlier block than j) numbered q in pair order (xq_start_: the
+  // first q of every block's rows), their receiving side sorted by (m = j, k) and split by the
+  // block of m (xin_start_), and the cross pairs' history at the start of the evaluation (xh_
+  // [xh_cur_], 3 per q; the other buffer receives the updated one); dissipation per row chunk.
   static constexpr std::size_t kChunk = 256;
+  struct CrossIn {
+    int m, k, i, q;  // grain of the block, pair, row grain, cross index
+    int slot;        // ghost slot of i in the block's ghosts
+  };
+  struct CrossOut {
+    int slot;   // ghost slot of j in the row block's ghosts
+    int entry;  // index of the receiving entry in xin_ (the history buffer's slot)
+  };
+  /// A grain of another block as a block's pair loop reads it (copied by its owner after the
+  /// drift, so that the pair loops read other threads' grains as one contiguous stream).
+  struct alignas(64) Ghost {
+    PackedGrain g;
+    PackedVelocity v;
+  };
+  /// Per-thread results of a step (one cache line each).
+  struct alignas(64) ThreadSlot {
+    double top_a = 0, top_b = 0;  // the two largest squared displacements (m^2)
+    double vm = 0;                // the largest |v|_1 (m/s)
+    std::size_t fail = 0;         // first pair with a too large overlap (np: none)
+    int bad = 0;                  // a non-finite state or a grain through a wall
+  };
   std::vector<std::size_t> blk_;
-  std::vector<std::pair<std::size_t, std::size_t>> cross_;
+  std::vector<std::size_t> xq_start_, xin_start_;
+  std::vector<CrossIn> xin_;
+  std::vector<CrossOut> xo_;               // per cross pair q
+  std::vector<std::vector<int>> imp_;      // per block: its ghosts' grains (slot order)
+  std::vector<std::vector<Ghost>> ghost_;  // per block: its ghosts
+  std::vector<double> xh_[2];
+  int xh_cur_ = 0;
+  std::vector<ThreadSlot> slots_;
+  std::shared_ptr<Team> team_;
   std::vector<double> chunk_diss_;
   int blk_threads_ = -1;  // thread count the blocks were made for (-1: invalid)
   std::vector<std::pair<int, int>> wall_cand_;  // (grain, wall) within reach, sorted
@@ -164,6 +217,7 @@ class System {
   bool wall_cand_valid_ = false;
   std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the last build
   std::vector<PackedGrain> pack_;              // per step: positions, radii, predicted velocities
+  std::vector<PackedVelocity> vel_;            // per step: mid-step velocities (pair kernel)
   std::vector<double> fox_, foy_, foz_;        // forces of the previous evaluation
   // Wall contacts of the last evaluation, sorted by (i, wall, feature).
   struct WallContact {
