@@ -7,6 +7,8 @@
 # Full grid (TIER=2): mu_p {1e-4, 0.1, 0.3, 0.9, 2} x e_n {0.05, 0.5, 0.99} x GSD {mono (size ratio
 # 1), D3_e2_r3 (3.16, the widest D3 of the quick sweep), D1_e1_r1 (10), D3_e2_r1 (10, the widest
 # D3)} x I_cw {1e-4, 1e-3, 1e-2, 0.1, 1} x P {1000, 50} Pa, each at dt-frac DT and DT/2.
+# TIER=ens: the ensemble time-step check of the frictionless D3_e2_r3 points (seeds 7-9, 7-10 at
+# I = 0.01; 20 runs, about 40 CPU-minutes), analysed by tradeoff/ensemble-dt.sh.
 # The default (TIER=1) is a reduced subset, ordered by priority (run-design.sh runs it top down,
 # so a stopped run keeps the most important points): the whole mu_p x e_n plane for mono at
 # I = 0.1 (half-step twins at its corners), the I range 1e-4 ... 1 for mono at mu_p = 0.3,
@@ -50,6 +52,19 @@ row() {
     tw=1
   done
 }
+if [[ $TIER == ens ]]; then
+  # The time-step check of the frictionless D3_e2_r3 points over an ensemble of packings (session
+  # 5; tradeoff/ensemble-dt.sh): each seed draws other grains and another column, so the twins at
+  # DT and DT/2 are compared through the seed-to-seed spread, which the single pairs of the
+  # reduced grid could not see (docs/extremes.md, "Time step, frictionless D3_e2_r3").
+  T=ens
+  for seed in 7 8 9; do
+    for en in 0.05 0.99; do SEED=$seed PSFX=-ens$seed row D3_e2_r3 1e-4 $en 1e-3 1000; done
+    SEED=$seed PSFX=-ens$seed row D3_e2_r3 1e-4 0.99 0.01 1000
+  done
+  SEED=10 PSFX=-ens10 row D3_e2_r3 1e-4 0.99 0.01 1000
+  exit 0
+fi
 if [[ $TIER -ge 2 ]]; then
   T=2
   for g in mono_0.05 D3_e2_r3 D1_e1_r1 D3_e2_r1; do for I in 1 0.1 0.01 1e-3 1e-4; do
