@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <numbers>
+#include <type_traits>
 #include <vector>
 
 namespace polyshear::dem {
@@ -108,10 +109,18 @@ struct Particles {
     inv_inertia.push_back(1.0 / (0.4 * m * r * r));
   }
 
-  /// All per-particle arrays, in a fixed order (for checkpoints).
-  std::vector<std::vector<double>*> arrays() {
-    return {&x,  &y,  &z,  &vx, &vy, &vz,     &wx,   &wy,       &wz,
-            &fx, &fy, &fz, &tx, &ty, &tz, &radius, &mass, &inv_mass, &inv_inertia};
+  /// All per-particle arrays, in a fixed order (for checkpoints: save reads the const list, load
+  /// writes the other, so both come from the one list of arrays_of).
+  std::vector<std::vector<double>*> arrays() { return arrays_of(*this); }
+  std::vector<const std::vector<double>*> arrays() const { return arrays_of(*this); }
+
+ private:
+  template <class Self>
+  using ArrayOf = std::conditional_t<std::is_const_v<Self>, const std::vector<double>, std::vector<double>>;
+  template <class Self>
+  static std::vector<ArrayOf<Self>*> arrays_of(Self& s) {
+    return {&s.x,  &s.y,  &s.z,  &s.vx, &s.vy, &s.vz, &s.wx,     &s.wy,   &s.wz,       &s.fx,
+            &s.fy, &s.fz, &s.tx, &s.ty, &s.tz, &s.radius, &s.mass, &s.inv_mass, &s.inv_inertia};
   }
 };
 

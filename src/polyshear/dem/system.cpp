@@ -403,7 +403,7 @@ void System::renumber_pairs(const std::vector<int>& ns) {
 Particles System::particles() const {
   Particles q = p;
   if (id_.size() != p.size()) return q;
-  auto src = const_cast<Particles&>(p).arrays();
+  const auto src = p.arrays();
   auto dst = q.arrays();
   for (std::size_t a = 0; a < src.size(); ++a)
     for (std::size_t s = 0; s < id_.size(); ++s) (*dst[a])[static_cast<std::size_t>(id_[s])] = (*src[a])[s];
@@ -1124,7 +1124,7 @@ void System::save(std::ostream& os) const {
     put_vec(os, w.px), put_vec(os, w.ph), put_vec(os, w.convex), put(os, w.h_max);
     put(os, w.fx), put(os, w.fy), put(os, w.fz);
   }
-  for (auto* v : const_cast<Particles&>(p).arrays()) put_vec(os, *v);
+  for (const auto* v : p.arrays()) put_vec(os, *v);
   put_vec(os, pairs_.start), put_vec(os, pairs_.j), put_vec(os, pair_cn_), put_vec(os, hist_);
   put_vec(os, pair_f_), put_vec(os, pair_delta_);
   put_vec(os, x_ref_), put_vec(os, y_ref_), put_vec(os, z_ref_);
