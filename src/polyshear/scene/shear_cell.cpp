@@ -33,6 +33,11 @@ double effective_kn(const ShearCellConfig &c) {
   return (std::isfinite(c.kappa) ? c.kappa : 1e4) * c.pressure * volume_weighted_diameter(c.diameters);
 }
 
+/// The stiffness number kappa = k_n / (P d_aw) of a configuration (from --kn or --kappa).
+double effective_kappa(const ShearCellConfig &c) {
+  return effective_kn(c) / (c.pressure * volume_weighted_diameter(c.diameters));
+}
+
 /// The inertial number I_cw = rate d_aw sqrt(rho / P) of a configuration.
 double inertial_number(const ShearCellConfig &c) {
   return c.rate * volume_weighted_diameter(c.diameters) * std::sqrt(c.density / c.pressure);
@@ -45,7 +50,14 @@ std::string stiffer(const ShearCellConfig &c, double over) {
   if (std::isfinite(c.kn))
     return "raise --kn to at least " + num(kn * over) + " N/m or lower --pressure to at most " +
            num(c.pressure / over) + " Pa";
-  return "raise --kappa to at least " + num(kn / (c.pressure * volume_weighted_diameter(c.diameters)) * over);
+  return "raise --kappa to at least " + num(effective_kappa(c) * over);
+}
+
+/// "--kappa/--kn, --pressure: estimated static overlap ... = s of the smallest diameter exceeds
+/// <bound>": the start of the warning and of the refusal on the static overlap (bound 6).
+std::string static_exceeds(double s, double bound) {
+  return "--kappa/--kn, --pressure: estimated static overlap " + num(kStaticOverlapCoefficient) +
+         " (d_max/d_aw)(d_max/d_min)/kappa = " + num(s) + " of the smallest diameter exceeds " + num(bound);
 }
 
 /// d_max/d_min of the grains (1 when there are none).
@@ -101,17 +113,15 @@ std::vector<std::string> collision_warnings(const ShearCellConfig &c) {
 
 double static_overlap_estimate(const ShearCellConfig& c) {
   const auto [mn, mx] = std::minmax_element(c.diameters.begin(), c.diameters.end());
-  const double daw = volume_weighted_diameter(c.diameters), kappa = effective_kn(c) / (c.pressure * daw);
-  return kStaticOverlapCoefficient * (*mx / daw) * (*mx / *mn) / kappa;
+  const double daw = volume_weighted_diameter(c.diameters);
+  return kStaticOverlapCoefficient * (*mx / daw) * (*mx / *mn) / effective_kappa(c);
 }
 
 std::vector<std::string> pressure_warnings(const ShearCellConfig &c) {
   std::vector<std::string> w;
   if (c.diameters.empty()) return w;
   if (const double s = static_overlap_estimate(c); s > kWarnStaticOverlapEstimate)
-    w.push_back("--kappa/--kn, --pressure: estimated static overlap " + num(kStaticOverlapCoefficient) +
-                " (d_max/d_aw)(d_max/d_min)/kappa = " + num(s) + " of the smallest diameter exceeds " +
-                num(kWarnStaticOverlapEstimate) + " (docs/extremes.md, bound 6); for overlaps within 5 %: " +
+    w.push_back(static_exceeds(s, kWarnStaticOverlapEstimate) + " (docs/extremes.md, bound 6); for overlaps within 5 %: " +
                 stiffer(c, s / kWarnStaticOverlapEstimate));
   if (auto s = steady_shear_warning(inertial_number(c), c.en, c.mu); !s.empty()) w.push_back(s);
   return w;
@@ -155,7 +165,7 @@ void validate_model(const ShearCellConfig& c) {
   if (!std::isnan(c.kappa))
     require(std::isfinite(c.kappa) && c.kappa >= 10 && c.kappa <= 1e9, "--kappa: must be in [10, 1e9], got " + num(c.kappa));
   if (std::isfinite(c.kn) && c.kn > 0) {
-    const double kappa = c.kn / (c.pressure * volume_weighted_diameter(c.diameters));
+    const double kappa = effective_kappa(c);
     require(kappa >= 10 && kappa <= 1e9, "--kn: implies kappa = kn/(pressure d_aw) = " + num(kappa) +
                                              "; valid range [10, 1e9] (and the static overlap bound below)");
   }
@@ -167,7 +177,7 @@ void validate_model(const ShearCellConfig& c) {
     const double oml = collision_omega_largest(c), ratio = size_ratio(c);
     const double e = collision_overlap_estimate(c);
     const double over = std::max(oml / kMaxCollisionOmegaLargest, e / kMaxCollisionOverlapEstimate);
-    const double kn = effective_kn(c), kappa = kn / (c.pressure * volume_weighted_diameter(c.diameters));
+    const double kn = effective_kn(c), kappa = effective_kappa(c);
     require(oml <= kMaxCollisionOmegaLargest,
             omega_exceeds(oml, ratio, "the bound ", kMaxCollisionOmegaLargest) +
                 " of the grains; docs/extremes.md, bound 2): the largest overlaps would reach the blow-up "
@@ -232,13 +242,10 @@ void validate_at_pressure(const ShearCellConfig& c) {
   const std::string refusal = steady_shear_refusal(inertial_number(c), c.rate, c.en, c.mu);
   require(refusal.empty(), refusal);
   const double s = static_overlap_estimate(c);
-  if (s > kMaxStaticOverlapEstimate) {
-    require(false, "--kappa/--kn, --pressure: estimated static overlap " + num(kStaticOverlapCoefficient) +
-                       " (d_max/d_aw)(d_max/d_min)/kappa = " + num(s) + " of the smallest diameter exceeds " +
-                       num(kMaxStaticOverlapEstimate) +
-                       " (the blow-up check, half the smaller radius; docs/extremes.md, bound 6): the grains are too "
-                       "soft for the pressure; " + stiffer(c, s / kMaxStaticOverlapEstimate));
-  }
+  if (s > kMaxStaticOverlapEstimate)
+    throw UsageError(static_exceeds(s, kMaxStaticOverlapEstimate) +
+                     " (the blow-up check, half the smaller radius; docs/extremes.md, bound 6): the grains are too "
+                     "soft for the pressure; " + stiffer(c, s / kMaxStaticOverlapEstimate));
 }
 
 void validate(const ShearCellConfig& c) {
