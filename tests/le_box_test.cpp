@@ -285,6 +285,37 @@ TEST_SUITE("cli/shear-sim-le") {
     CHECK(data_lines(d.out) == data_lines(a.out));
   }
 
+  TEST_CASE("LE: --resume --strain extends a finished run to the rows of the longer run") {
+    test::TempDir t;
+    REQUIRE(test::run(gen + " --dist mono --diameter 0.02 -n 600 --seed 1 -o " + t.file("d.tsv")).status == 0);
+    const std::string base = sim + " --scene le --diameters " + t.file("d.tsv") +
+                             " --kn 2e4 --phi 0.58 --rate 4 --output-every 0.004 --compress-steps 800 --quiet --tsv";
+    const auto a = test::run(base + " --strain 0.04");
+    REQUIRE(a.status == 0);
+    const auto b = test::run(base + " --strain 0.02 --checkpoint " + t.file("c.ckpt"));
+    REQUIRE(b.status == 0);
+    const auto c = test::run(sim + " --resume " + t.file("c.ckpt") + " --strain 0.04 --quiet --tsv");
+    REQUIRE(c.status == 0);
+    CHECK(c.out.find("# resume_changes: --strain 0.04") != std::string::npos);
+    // Every row of the uninterrupted run in order; at most one extra (the old end).
+    const auto rows = [](const std::string& text) {
+      std::vector<std::string> r;
+      std::istringstream in(data_lines(text));
+      for (std::string line; std::getline(in, line);) r.push_back(line);
+      return r;
+    };
+    const auto ra = rows(a.out), rc = rows(c.out);
+    REQUIRE(ra.size() > 10);
+    std::size_t k = 0, extra = 0;
+    for (const auto& row : rc) (k < ra.size() && row == ra[k]) ? ++k : ++extra;
+    CHECK(k == ra.size());
+    CHECK(extra <= 1);
+    // The time step cannot change mid-run.
+    const auto d = test::run(sim + " --resume " + t.file("c.ckpt") + " --dt-frac 0.01 --quiet");
+    CHECK(d.status == 2);
+    CHECK(d.err.find("only for a checkpoint of the start of the shear") != std::string::npos);
+  }
+
   TEST_CASE("LE: the collision-overlap bound (omega <= 0.05 d_max/d_min) refuses just above, runs below") {
     // omega_L = rate d_max^(3/2) sqrt(rho/kn) depends on rate and kn only (no pressure): the box
     // has the cell's bound (docs/extremes.md, bound 2). 1000 grains of 2 cm, kn = 2e4 N/m:

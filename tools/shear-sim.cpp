@@ -173,6 +173,8 @@ int drive(Scene& cell, const DriveOptions& opt) {
     return 128 + sig;
   }
   if (!output.empty()) cell.writer().finish(output, io::particle_state_of(cell.system().particles()));
+  // The final state too, so that `--resume CHECKPOINT --strain S` can extend a finished run.
+  if (!checkpoint.empty()) write_checkpoint(cell, checkpoint);
   summary("done");
   return 0;
 }
@@ -246,7 +248,7 @@ int main(int argc, char** argv) {
   app.add_flag("--tsv", tsv, "write the scalar series as TSV to stdout, one row per output time");
   app.add_flag("--quiet", quiet, "no progress lines on stderr (the final summary line stays)");
   app.add_option("--threads", threads, "threads, [1, 1024] (results do not depend on it)")->capture_default_str();
-  app.add_option("--checkpoint", checkpoint, "checkpoint file (default with -o: OUTPUT.ckpt), written atomically");
+  app.add_option("--checkpoint", checkpoint, "checkpoint file (default with -o: OUTPUT.ckpt), written atomically, also at the end");
   app.add_option("--checkpoint-every", checkpoint_every, "seconds of wall time between checkpoints, (0, 1e9]")
       ->capture_default_str();
   app.add_option("--stop-after-steps", stop_after,
@@ -255,7 +257,10 @@ int main(int argc, char** argv) {
                  "benchmark aid: write a checkpoint here when the shear phase starts (then continue)");
   app.add_flag("--any-version", any_version,
                "benchmark aid: --resume a checkpoint written by another build (same layout)");
-  app.add_option("--resume", resume, "continue the run saved in this checkpoint (its physical parameters are used)");
+  app.add_option("--resume", resume,
+                 "continue the run saved in this checkpoint with its parameters; only --strain (a longer run, also "
+                 "of a finished run: its final checkpoint) and, at the start of the shear (a --save-compacted "
+                 "checkpoint), --dt-frac may change");
 
   return tools::run_tool(app, argc, argv, [&]() -> int {
     std::signal(SIGINT, on_signal);
@@ -282,6 +287,14 @@ int main(int argc, char** argv) {
       scene_le = scene::LeBox::is_checkpoint(in);
       if (scene_le) le = std::make_unique<scene::LeBox>(scene::LeBox::restore(in, any_version));
       else cell = std::make_unique<scene::ShearCell>(scene::ShearCell::restore(in, any_version));
+      // What a resumed run may change (docs/shear-sim.md): the time step at the start of the
+      // shear, then the run length. Equal values (a script that repeats its flags) change nothing.
+      const auto resumed = [&](auto& scene) {
+        if (app.count("--dt-frac") > 0) scene.set_dt_frac(cfg.dt_frac);
+        if (app.count("--strain") > 0) scene.extend_strain(cfg.strain);
+      };
+      if (scene_le) resumed(*le);
+      else resumed(*cell);
     } else if (scene_le) {
       for (const char* f : {"--kappa", "--lx", "--ly", "--tooth-length", "--tooth-height",
                             "--tooth-apex", "--margin", "--servo-tau", "--no-slip-compensation"})

@@ -8,7 +8,8 @@
 # 1), D3_e2_r3 (3.16, the widest D3 of the quick sweep), D1_e1_r1 (10), D3_e2_r1 (10, the widest
 # D3)} x I_cw {1e-4, 1e-3, 1e-2, 0.1, 1} x P {1000, 50} Pa, each at dt-frac DT and DT/2.
 # TIER=ens: the ensemble time-step check of the frictionless D3_e2_r3 points (seeds 7-9, 7-10 at
-# I = 0.01; 20 runs, about 40 CPU-minutes), analysed by tradeoff/ensemble-dt.sh.
+# I = 0.01; 20 runs, about 40 CPU-minutes), analysed by tradeoff/ensemble-dt.sh. TIER=twins: the
+# same with each half-step twin sheared from its point's compacted packing.
 # The default (TIER=1) is a reduced subset, ordered by priority (run-design.sh runs it top down,
 # so a stopped run keeps the most important points): the whole mu_p x e_n plane for mono at
 # I = 0.1 (half-step twins at its corners), the I range 1e-4 ... 1 for mono at mu_p = 0.3,
@@ -26,11 +27,12 @@ set -euo pipefail
 TIER=${TIER:-1}
 BOX=${BOX:-3} HEIGHT=${HEIGHT:-5} STRAIN=${STRAIN:-2} KAPPA=${KAPPA:-1e3} DT=${DT:-0.05}
 MONO_BOX=${MONO_BOX:-5} MONO_HEIGHT=${MONO_HEIGHT:-8} DT_LOW_EN=${DT_LOW_EN:-0.02}
-printf 'id\tpoint\ttwin\ttier\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tbox_dmax\theight_dmax\tstrain\toutput_every\tservo_factor\tseed\tscene\n'
+printf 'id\tpoint\ttwin\ttier\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tbox_dmax\theight_dmax\tstrain\toutput_every\tservo_factor\tseed\tscene\tkeep_compacted\ttwin_of\n'
 # row GSD MU EN I P [KAPPA]: one point at DT (DT_LOW_EN at e_n = 0.05; DT_ROW overrides both) and
 # its half-step twin; TWIN=0 skips the twin, TWIN_ONLY=1 the point; SHORT=1 runs strain STRAIN/8,
 # STRAIN_ROW=S strain S; BOX_ROW, HEIGHT_ROW the cell; SCENE=le the Lees-Edwards box; SEED the
-# seed (7; it also draws the grains) (PSFX names the variant in the point id).
+# seed (7; it also draws the grains) (PSFX names the variant in the point id); SHARED=1 shears the
+# half-step twin from the point's own compacted packing (keep_compacted, twin_of: run-design.sh).
 row() {
   local g=$1 mu=$2 en=$3 I=$4 P=$5 k=${6:-} b=$BOX h=$HEIGHT s DT=$DT
   case $g in *_r1) b=2.1 h=4 ;; mono_*) b=$MONO_BOX h=$MONO_HEIGHT ;; esac
@@ -44,11 +46,13 @@ row() {
   local pt=$g-mu$mu-en$en-I$I-P$P-k$k${PSFX:-} oe
   oe=$(awk -v s="$s" 'BEGIN {print s / 100}')
   local dts=("$DT") ; [[ ${TWIN:-1} == 1 ]] && dts+=("$(awk -v d="$DT" 'BEGIN {print d / 2}')")
-  local tw=0
+  local tw=0 keep=0 of=
+  [[ ${SHARED:-0} == 1 ]] && keep=1
   for dt in "${dts[@]}"; do
     [[ ${TWIN_ONLY:-0} == 1 && $tw == 0 ]] && { tw=1; continue; }
-    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t1\t%s\t%s\n' "$pt-dt$dt" "$pt" "$tw" "${T:-1}" \
-      "$g" "$mu" "$en" "$P" "$I" "$k" "$dt" "$b" "$h" "$s" "$oe" "${SEED:-7}" "${SCENE:-cell}"
+    printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t1\t%s\t%s\t%s\t%s\n' "$pt-dt$dt" "$pt" "$tw" "${T:-1}" \
+      "$g" "$mu" "$en" "$P" "$I" "$k" "$dt" "$b" "$h" "$s" "$oe" "${SEED:-7}" "${SCENE:-cell}" "$keep" "$of"
+    [[ ${SHARED:-0} == 1 ]] && keep=0 of=$pt-dt$dt
     tw=1
   done
 }
@@ -63,6 +67,19 @@ if [[ $TIER == ens ]]; then
     SEED=$seed PSFX=-ens$seed row D3_e2_r3 1e-4 0.99 0.01 1000
   done
   SEED=10 PSFX=-ens10 row D3_e2_r3 1e-4 0.99 0.01 1000
+  exit 0
+fi
+if [[ $TIER == twins ]]; then
+  # The same points and seeds, each half-step twin sheared from its point's own compacted packing
+  # (`shear-sim --resume COMPACTED --dt-frac DT/2`, session 6): a paired difference then comes from
+  # the shear alone, not from the compaction (docs/extremes.md, "Time step, frictionless
+  # D3_e2_r3"). Analysed by tradeoff/ensemble-dt.sh like TIER=ens (ids "-ensN-pk").
+  T=twins
+  for seed in 7 8 9; do
+    for en in 0.05 0.99; do SHARED=1 SEED=$seed PSFX=-ens$seed-pk row D3_e2_r3 1e-4 $en 1e-3 1000; done
+    SHARED=1 SEED=$seed PSFX=-ens$seed-pk row D3_e2_r3 1e-4 0.99 0.01 1000
+  done
+  SHARED=1 SEED=10 PSFX=-ens10-pk row D3_e2_r3 1e-4 0.99 0.01 1000
   exit 0
 fi
 if [[ $TIER -ge 2 ]]; then

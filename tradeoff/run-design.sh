@@ -5,7 +5,10 @@
 #   tradeoff/run-design.sh DESIGN OUT_DIR [BIN_DIR] [GSD_TABLE]
 #
 # DESIGN columns: id gsd mu_p en pressure I_cw kappa dt_frac box_dmax height_dmax strain
-# output_every servo_factor seed, optional scene (cell, the default, or le; further columns are ignored). gsd is an id of the GSD table
+# output_every servo_factor seed, optional scene (cell, the default, or le), keep_compacted (1:
+# also save the packing at the start of the shear, OUT/<id>.compacted.ckpt) and twin_of (an id
+# whose compacted packing this run shears, `shear-sim --resume ... --dt-frac dt_frac`: the twin
+# differs from it only in the shear phase; it must come after that id); further columns are ignored. gsd is an id of the GSD table
 # (data/gsd_table.tsv) or mono_D (one size D in m). The rate is I_cw sqrt(P/rho)/d_aw (d_aw of the
 # law, as in data/sweeps), the box lx = ly = box_dmax d_max, the grains fill a column
 # box_dmax^2 height_dmax d_max^3 at solid fraction 0.6 (as scripts/run-step.sh). servo_factor f != 1
@@ -68,12 +71,20 @@ gsdrow() {  # gsdrow ID -> "dist eta dmin dmax d_aw" (mono_D: "mono - D D D")
       geom=(--scene le --phi 0.62 --kn "$(awk -v k="${r[kappa]}" -v P="${r[pressure]}" -v d="$daw" 'BEGIN {printf "%.10g", k * P * d}')")
       extra=()
     fi
+    [[ ${r[keep_compacted]:-0} == 1 ]] && extra+=(--save-compacted "$out/$id.compacted.ckpt")
     rc=0
+    if [[ -n ${r[twin_of]:-} ]]; then
+      src=$out/${r[twin_of]}.compacted.ckpt
+      [[ -f $src ]] || { echo "run-design.sh: error: $id: no packing $src (run ${r[twin_of]} first, keep_compacted 1)" >&2; exit 1; }
+      /usr/bin/time -f '%U %S' -o "$out/$id.cpu" nice -n "$NICE" "$bin/shear-sim" --resume "$src" \
+        --dt-frac "${r[dt_frac]}" --tsv --quiet >"$out/$id.tsv.tmp" 2>"$out/$id.err" || rc=$?
+    else
     /usr/bin/time -f '%U %S' -o "$out/$id.cpu" nice -n "$NICE" "$bin/shear-sim" --diameters "$diam" \
       --mu "${r[mu_p]}" --en "${r[en]}" --density $RHO --pressure "${r[pressure]}" --rate "$rate" \
       "${geom[@]}" --dt-frac "${r[dt_frac]}" --strain "${r[strain]}" \
       --output-every "${r[output_every]}" --seed "${r[seed]}" --run-id "$id" "${extra[@]}" \
       --tsv --quiet >"$out/$id.tsv.tmp" 2>"$out/$id.err" || rc=$?
+    fi
     mv "$out/$id.tsv.tmp" "$out/$id.tsv"
     echo "$rc" >"$out/$id.rc"
     echo "run-design.sh: $id exit $rc, cpu $(tail -n 1 "$out/$id.cpu" 2>/dev/null | awk '{print $1 + $2}') s: $(grep -o 'shear: [0-9]* steps' "$out/$id.err" || true)" >&2

@@ -64,6 +64,9 @@ case $PROFILE in
     N_MU=900; MU_BOX="--lx 0.16 --ly 0.16"
     IS_MONO="1 1e-3"; IS_MONO_E01=""; IS_D3="1 1e-3"; ENS_D3="0.1 0.99"; IS_MU=""
     KAPPA_D3_LOW=${KAPPA_D3_LOW:-1e3}; DT_FRAC_ELASTIC_D3=${DT_FRAC_ELASTIC_D3:-0.05}
+    # e_n = 0.99 has no steady state at I = 1 (refused, bound 5): the 10:1 mix below the bound,
+    # I:mu_p pairs as the mono evidence of run-steady-bound.sh (kappa 1e4, t_c/50, strain 30).
+    BELOW_D3=${BELOW_D3:-"0.5:0.9 0.2:1e-4"}
     strain_of() { awk -v I="$1" -v size="${3:-}" -v s1="${STRAIN_I1:-10}" 'BEGIN { print (I >= 0.5) ? s1 : (size == "d3") ? 1.0 : 2.0 }'; } ;;
   full)
     N_EXT=2000; N_D3=16000; D3_BOX=""
@@ -167,6 +170,11 @@ case " $CASES " in *" ext "*)
         dtf=""; if [ -n "${DT_FRAC_ELASTIC_D3:-}" ] && awk -v e="$en" 'BEGIN { exit !(e >= 0.9) }'; then dtf="--dt-frac $DT_FRAC_ELASTIC_D3"; fi
         run_case "ext-d3-I$I-mu$mu-en$en" "$(gen d3 $N_D3)" "$I" "$mu" "$en" "$(kappa_ext_d3 "$I")" "$(strain_of "$I" ext d3)" "$D3_BOX $dtf"
       done; done ;;
+    esac
+  done
+  for c in ${BELOW_D3:-}; do
+    case " $SIZES " in *" d3 "*)
+      run_case "ext-d3-I${c%%:*}-mu${c##*:}-en0.99" "$(gen d3 $N_D3)" "${c%%:*}" "${c##*:}" 0.99 "$KAPPA_D3" "${STRAIN_BELOW:-30}" "$D3_BOX" ;;
     esac
   done ;;
 esac

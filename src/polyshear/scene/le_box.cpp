@@ -1,4 +1,5 @@
 #include "polyshear/scene/le_box.h"
+#include "polyshear/scene/resume.h"
 
 #include <algorithm>
 #include <chrono>
@@ -188,10 +189,37 @@ void LeBox::build() {
   // LAMMPS's fix viscous gamma = m/(20 t_c): the velocity decays at the rate 1/(20 t_c).
   drag_rate_ = 1.0 / (20 * tc_min_);
   compress_steps_ = cfg_.compress_steps;
+  set_schedule();
+  n_bins_ = std::clamp(static_cast<int>(std::lround(l1_ / d_aw_)), 4, 50);
+}
+
+void LeBox::set_schedule() {
   const double dgamma = cfg_.rate * sys_.dt;
   steps_per_output_ = std::max<std::int64_t>(1, std::llround(cfg_.output_every / dgamma));
-  total_shear_steps_ = cfg_.steps >= 0 ? cfg_.steps : std::max<std::int64_t>(1, std::llround(cfg_.strain / dgamma));
-  n_bins_ = std::clamp(static_cast<int>(std::lround(l1_ / d_aw_)), 4, 50);
+  total_shear_steps_ = cfg_.steps >= 0 ? cfg_.steps : strain_steps(cfg_.strain, dgamma);
+}
+
+void LeBox::extend_strain(double strain) {
+  if (strain == cfg_.strain) return;
+  total_shear_steps_ = extended_total_steps(cfg_, strain, cfg_.rate * sys_.dt, phase_ != Phase::kCompaction,
+                                            this->strain(), shear_steps_, [](const LeBoxConfig& c) { validate(c); });
+  cfg_.strain = strain;
+  if (phase_ == Phase::kDone) phase_ = Phase::kShear;
+  note_resume_change(writer_, "--strain " + num(strain));
+}
+
+void LeBox::set_dt_frac(double dt_frac) {
+  if (dt_frac == cfg_.dt_frac) return;
+  check_dt_change(phase_ == Phase::kShear && shear_steps_ == 0, phase_ == Phase::kCompaction, this->strain());
+  LeBoxConfig c = cfg_;
+  c.dt_frac = dt_frac;
+  validate(c);  // the stability bounds of the new step
+  cfg_.dt_frac = dt_frac;
+  sys_.dt = dt_frac * tc_min_;
+  set_schedule();
+  writer_.set_attribute("dt", sys_.dt);
+  writer_.set_attribute("dt_frac", dt_frac);
+  note_resume_change(writer_, "--dt-frac " + num(dt_frac));
 }
 
 void LeBox::place_grains() {

@@ -85,6 +85,11 @@ class LeBox {
   /// True when the stream starts with a Lees-Edwards checkpoint (the stream is rewound).
   static bool is_checkpoint(std::istream& is);
 
+  /// As ShearCell::extend_strain: continue a restored run to a new total strain.
+  void extend_strain(double strain);
+  /// As ShearCell::set_dt_frac: a new time step, only at the start of the shear.
+  void set_dt_frac(double dt_frac);
+
   /// Runs until the end (true) or until stop_requested (false, state intact). Throws
   /// RuntimeFailure on a blow-up.
   bool run(const RunHooks& hooks);
@@ -106,6 +111,7 @@ class LeBox {
   LeBox() = default;
   void build();
   void place_grains();
+  void set_schedule();
   void compress_step();
   void start_shear();
   void output_row();

@@ -15,6 +15,7 @@
 #include "polyshear/scene/checkpoint_io.h"
 #include "polyshear/scene/grain_sizes.h"
 #include "polyshear/scene/kinetic_bound.h"
+#include "polyshear/scene/resume.h"
 #include "polyshear/io/tsv.h"
 
 namespace polyshear::scene {
@@ -343,19 +344,52 @@ void ShearCell::build() {
   } else {  // M from the requested stiff-mode time t_s
     plate_mass_ = cfg_.servo_tau * cfg_.servo_tau * modulus_ * area / h_dense;
   }
-  // Numerical floor: the stiff mode resolved by >= 20 steps per radian.
-  plate_mass_ = std::max(plate_mass_, modulus_ * area / h_dense * std::pow(20 * sys_.dt, 2));
+  plate_mass_ = std::max(plate_mass_, plate_mass_floor());
   servo_tau_ = std::sqrt(plate_mass_ * h_dense / (modulus_ * area));
   servo_margin_ = servo_tau_ / tc_aw;
   v_approach_ = compaction_approach_speed(cfg_);
   v_max_ = 4 * std::sqrt(cfg_.pressure / cfg_.density);
   // Compaction time limit: 100 inertial traversals of the initial column.
   compaction_limit_ = 100 * col / v_approach_ + 1000 * compaction_tau();
+  set_schedule();
+}
+
+void ShearCell::set_schedule() {
   // Shear schedule in steps.
   const double dgamma = cfg_.rate * sys_.dt;
   steps_per_output_ = std::max<std::int64_t>(1, std::llround(cfg_.output_every / dgamma));
   slip_interval_ = std::max<std::int64_t>(1, std::llround(0.01 / dgamma));
-  total_shear_steps_ = cfg_.steps >= 0 ? cfg_.steps : std::max<std::int64_t>(1, std::llround(cfg_.strain / dgamma));
+  total_shear_steps_ = cfg_.steps >= 0 ? cfg_.steps : strain_steps(cfg_.strain, dgamma);
+}
+
+void ShearCell::extend_strain(double strain) {
+  if (strain == cfg_.strain) return;
+  total_shear_steps_ = extended_total_steps(cfg_, strain, cfg_.rate * sys_.dt, phase_ != Phase::kCompaction,
+                                            this->strain(), shear_steps_, [](const ShearCellConfig& c) { validate_model(c); });
+  cfg_.strain = strain;
+  if (phase_ == Phase::kDone) phase_ = Phase::kShear;
+  note_resume_change(writer_, "--strain " + num(strain));
+}
+
+void ShearCell::set_dt_frac(double dt_frac) {
+  if (dt_frac == cfg_.dt_frac) return;
+  check_dt_change(phase_ == Phase::kShear && shear_steps_ == 0, phase_ == Phase::kCompaction, this->strain());
+  ShearCellConfig c = cfg_;
+  c.dt_frac = dt_frac;
+  validate_model(c);  // the stability bounds of the new step
+  cfg_.dt_frac = dt_frac;
+  sys_.dt = dt_frac * tc_min_;
+  set_schedule();
+  // The servo's plate keeps its mass unless the new step needs a heavier one (the floor).
+  plate_mass_ = std::max(plate_mass_, plate_mass_floor());
+  const double area = sys_.box.lx * sys_.box.ly, h_dense = solid_volume_ / (0.6 * area);
+  servo_tau_ = std::sqrt(plate_mass_ * h_dense / (modulus_ * area));
+  const double tc_aw = dem::contact_time(sys_.params.kn, 0.5 * cfg_.density * volume_of(d_aw_), cfg_.en);
+  servo_margin_ = servo_tau_ / tc_aw;
+  const std::pair<const char*, double> nums[] = {{"dt", sys_.dt}, {"dt_frac", dt_frac}, {"plate_mass", plate_mass_},
+                                                 {"servo_time", servo_tau_}, {"servo_margin", servo_margin_}};
+  for (const auto& [k, v] : nums) writer_.set_attribute(k, v);
+  note_resume_change(writer_, "--dt-frac " + num(dt_frac));
 }
 
 void ShearCell::place_grains() {
@@ -425,11 +459,14 @@ void ShearCell::place_grains() {
   for (std::size_t k = 0; k < order.size(); ++k) sys_.p.add(X[k], Y[k], Zp[k], 0.5 * cfg_.diameters[k], cfg_.density);
 }
 
-double ShearCell::compaction_mass() const {
+double ShearCell::plate_mass_floor() const {
+  // Numerical floor: the stiff mode of the plate on the dense packing (stiffness E A / H_dense)
+  // resolved by >= 20 steps per radian.
   const double area = sys_.box.lx * sys_.box.ly, h_dense = solid_volume_ / (0.6 * area);
-  // The grains' mass, floored like plate_mass_ (the stiff mode resolved by >= 20 steps per radian).
-  return std::max(grains_mass_, modulus_ * area / h_dense * std::pow(20 * sys_.dt, 2));
+  return modulus_ * area / h_dense * std::pow(20 * sys_.dt, 2);
 }
+
+double ShearCell::compaction_mass() const { return std::max(grains_mass_, plate_mass_floor()); }
 
 double ShearCell::compaction_tau() const {
   const double area = sys_.box.lx * sys_.box.ly, h_dense = solid_volume_ / (0.6 * area);

@@ -163,6 +163,19 @@ class ShearCell {
   static ShearCell restore(std::istream& is, bool any_version = false);
   void save(std::ostream& os) const;
 
+  /// Continues a restored run to a new total `strain` (`--resume FILE --strain S`): the shear
+  /// schedule ends at S instead, also for a finished run (its final checkpoint). Rows already
+  /// written stay; when the old end was not an output step its row remains as an extra one.
+  /// No-op when S equals the run's --strain. UsageError (exit 2) when S is not beyond the strain
+  /// already run, outside (0, 1e6], or the run counts --steps.
+  void extend_strain(double strain);
+  /// Changes the time step of a restored run to dt_frac contact times (`--resume FILE --dt-frac
+  /// F`), only at the start of the shear (a --save-compacted checkpoint): time-step twins then
+  /// shear the same compacted packing (docs/tradeoff.md). The schedule is recomputed in steps; the
+  /// plate keeps its mass unless the new step needs the numerical floor. No-op when F equals the
+  /// run's. UsageError (exit 2) elsewhere in the run, or beyond the stability bounds.
+  void set_dt_frac(double dt_frac);
+
   /// Runs until the end (returns true) or until stop_requested (returns false, state intact so
   /// that save() and a later run() continue exactly). Throws RuntimeFailure on a blow-up.
   bool run(const RunHooks& hooks);
@@ -201,6 +214,8 @@ class ShearCell {
   void build();
   void place_grains();
   void set_plate_velocity();
+  void set_schedule();
+  double plate_mass_floor() const;
   void output_row();
   void update_slip_factor();
   msr::Slab slab() const;
