@@ -10,7 +10,8 @@
 #   not run); PROFILE=smoke: a check of the script (about 10 minutes, two D3 compactions);
 #   PROFILE=steady: the stability matrix sheared to steady state (mu_p {1e-4, 0.9} x
 #   e_n {0.1, 0.99} x {mono 200 grains, 10:1 D3 1500 grains} x I {1e-3, 1}: strain 10 at I = 1,
-#   2 (mono) and 1 (10:1) at I = 1e-3 (STRAIN_I1 replaces the 10); kappa 1e4 at I = 1, 1e3 at I = 1e-3; dt = t_c/50, but
+#   2 (mono) and 1 (10:1) at I = 1e-3 (STRAIN_I1 replaces the 10, STRAIN_LOW_MONO the 2,
+#   STRAIN_LOW_D3 the 1); kappa 1e4 at I = 1, 1e3 at I = 1e-3; dt = t_c/50, but
 #   t_c/20 for the 10:1 mix at e_n = 0.99 (DT_FRAC_ELASTIC_D3); about 2-3 CPU-hours, most of it
 #   the four 10:1 runs at I = 1e-3, 30 CPU-minutes per strain at e_n = 0.1). Its summary adds
 #   steady-extract's verdict (steady, plateau start, n_eff; --min-n-eff 8 as the quick
@@ -67,7 +68,8 @@ case $PROFILE in
     # e_n = 0.99 has no steady state at I = 1 (refused, bound 5): the 10:1 mix below the bound,
     # I:mu_p pairs as the mono evidence of run-steady-bound.sh (kappa 1e4, t_c/50, strain 30).
     BELOW_D3=${BELOW_D3:-"0.5:0.9 0.2:1e-4"}
-    strain_of() { awk -v I="$1" -v size="${3:-}" -v s1="${STRAIN_I1:-10}" 'BEGIN { print (I >= 0.5) ? s1 : (size == "d3") ? 1.0 : 2.0 }'; } ;;
+    strain_of() { awk -v I="$1" -v size="${3:-}" -v s1="${STRAIN_I1:-10}" -v sd="${STRAIN_LOW_D3:-1}" -v sm="${STRAIN_LOW_MONO:-2}" \
+                    'BEGIN { print (I >= 0.5) ? s1 : (size == "d3") ? sd : sm }'; } ;;
   full)
     N_EXT=2000; N_D3=16000; D3_BOX=""
     N_MU=4000; MU_BOX="--lx 0.3 --ly 0.3"
