@@ -254,7 +254,8 @@ int main(int argc, char** argv) {
   app.add_option("--stop-after-steps", stop_after,
                  "testing aid: behave as if SIGTERM arrived after this many steps in total");
   app.add_option("--save-compacted", save_compacted,
-                 "benchmark aid: write a checkpoint here when the shear phase starts (then continue)");
+                 "write a checkpoint here when the shear phase starts, then continue (benchmarks; time-step "
+                 "twins: --resume it with another --dt-frac)");
   app.add_flag("--any-version", any_version,
                "benchmark aid: --resume a checkpoint written by another build (same layout)");
   app.add_option("--resume", resume,
