@@ -510,6 +510,12 @@ void System::update_blocks(int nt) {
     for (std::size_t e = 0; e < xin_.size(); ++e)
       for (int d = 0; d < 3; ++d) xh_[0][3 * e + static_cast<std::size_t>(d)] = hist_[3 * static_cast<std::size_t>(xin_[e].k) + static_cast<std::size_t>(d)];
   }
+  // Candidate buffers of the pair loop (pair_block): the most pairs of any chunk of rows.
+  std::size_t most = 0;
+  for (std::size_t c0 = 0; c0 < n; c0 += kChunk)
+    most = std::max(most, static_cast<std::size_t>(pairs_.start[std::min(c0 + kChunk, n)] - pairs_.start[c0]));
+  cand_.resize(nb);
+  for (auto& c : cand_) c.resize(most);
   slots_.assign(nb, ThreadSlot{});
   blk_threads_ = nt;
 }
@@ -655,59 +661,87 @@ void System::pair_block(const Law& law, std::size_t b) {
   }
   std::size_t my_fail = np;
   // The rows, in two compiled variants: with cross pairs (threads) and without (one block).
+  // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
+  // pairs that can do anything in this step: those within the exact reach test of eval_pair (the
+  // same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz and cross pairs
+  // are always kept), and those that touched before (PD != 0: they must be cleared). Every other
+  // pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
+  // order, each grain's sums therefore in the same order as one pass over the list: the same bits.
+  Cand* const CA = cand_[b].data();
   auto rows = [&](auto cross_pairs) {
     constexpr bool kCross = decltype(cross_pairs)::value;
     std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
+    const double reach_tol = 1 + 1e-9;
     for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
       const std::size_t c1 = std::min(c0 + kChunk, b1);
-      double part = 0;
+      std::size_t nc = 0;
       for (std::size_t i = c0; i < c1; ++i) {
-        double fx = FX[i], fy = FY[i], fz = FZ[i], tx = TX[i], ty = TY[i], tz = TZ[i];
-        const double ri = R[i];
+        const PackedGrain pi = PK[i];
         const int k_end = PS[i + 1];
         for (int kk = PS[i]; kk < k_end; ++kk) {
           const auto k = static_cast<std::size_t>(kk);
           const auto j = static_cast<std::size_t>(PJ[k]);
-          const bool cross = kCross && j >= b1;
-          const Ghost* const gj = cross ? &GH[XO[xq].slot] : nullptr;
-          PairEval o;
-          eval_pair(law, g, PK[i], cross ? gj->g : PK[j], PV[i], cross ? gj->v : PV[j], CN[k],
-                    Law::kHistory ? &HI[3 * k] : nullptr, o);
-          if (o.kind == 0) {
-            const double rel = clear(k);
-            if (rel != 0) part += rel;
+          bool keep;
+          if (kCross && j >= b1) {
+            keep = true;
           } else {
-            // Energy dissipated in the step: the law's, plus the spring of a contact that has
-            // just opened (kind 1 after a contact).
-            part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
-            fx += o.fx, fy += o.fy, fz += o.fz;
-            if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
-            PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
-            if (o.kind == 1) {
-              PD[k] = -1;  // marks a force without contact (reduced, never exported)
-              if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
-            } else {
-              PD[k] = o.delta;
-              if constexpr (Law::kHistory) {
-                const double ai = ri - 0.5 * o.delta;
-                tx += ai * o.cx, ty += ai * o.cy, tz += ai * o.cz;
-                if (!cross) {
-                  const double aj = R[j] - 0.5 * o.delta;
-                  TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
-                }
-              }
-              if (o.delta > kMaxOverlapFraction * std::min(ri, cross ? gj->g.r : R[j])) my_fail = std::min(my_fail, k);
-            }
+            const PackedGrain& pj = PK[j];
+            const double dzr = pj.z - pi.z;
+            const double dx = near_image(pj.x - pi.x, g.lx, g.hlx, true), dz = near_image(dzr, g.lz, g.hlz, g.pz);
+            const double dy = near_image(pj.y - pi.y, g.ly, g.hly, true);
+            const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
+            const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
+            const double reach = sr + g.dt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
+            keep = !(r2 > reach * reach * reach_tol) | (PD[k] != 0) | (g.le & ((dzr > g.hlz) | (dzr < -g.hlz)));
           }
-          if (cross) {
+          CA[nc] = {kk, static_cast<int>(i)};
+          nc += keep ? 1 : 0;
+        }
+      }
+      double part = 0;
+      for (std::size_t c = 0; c < nc; ++c) {
+        const auto k = static_cast<std::size_t>(CA[c].k);
+        const auto i = static_cast<std::size_t>(CA[c].i);
+        const auto j = static_cast<std::size_t>(PJ[k]);
+        const bool cross = kCross && j >= b1;
+        const Ghost* const gj = cross ? &GH[XO[xq].slot] : nullptr;
+        PairEval o;
+        eval_pair(law, g, PK[i], cross ? gj->g : PK[j], PV[i], cross ? gj->v : PV[j], CN[k],
+                  Law::kHistory ? &HI[3 * k] : nullptr, o);
+        if (o.kind == 0) {
+          const double rel = clear(k);
+          if (rel != 0) part += rel;
+        } else {
+          // Energy dissipated in the step: the law's, plus the spring of a contact that has
+          // just opened (kind 1 after a contact).
+          part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
+          FX[i] += o.fx, FY[i] += o.fy, FZ[i] += o.fz;
+          if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
+          PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
+          if (o.kind == 1) {
+            PD[k] = -1;  // marks a force without contact (reduced, never exported)
+            if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
+          } else {
+            PD[k] = o.delta;
+            const double ri = R[i];
             if constexpr (Law::kHistory) {
-              const std::size_t w = 3 * static_cast<std::size_t>(XO[xq].entry);
-              XW[w] = HI[3 * k], XW[w + 1] = HI[3 * k + 1], XW[w + 2] = HI[3 * k + 2];
+              const double ai = ri - 0.5 * o.delta;
+              TX[i] += ai * o.cx, TY[i] += ai * o.cy, TZ[i] += ai * o.cz;
+              if (!cross) {
+                const double aj = R[j] - 0.5 * o.delta;
+                TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
+              }
             }
-            ++xq;
+            if (o.delta > kMaxOverlapFraction * std::min(ri, cross ? gj->g.r : R[j])) my_fail = std::min(my_fail, k);
           }
         }
-        FX[i] = fx, FY[i] = fy, FZ[i] = fz, TX[i] = tx, TY[i] = ty, TZ[i] = tz;
+        if (cross) {
+          if constexpr (Law::kHistory) {
+            const std::size_t w = 3 * static_cast<std::size_t>(XO[xq].entry);
+            XW[w] = HI[3 * k], XW[w + 1] = HI[3 * k + 1], XW[w + 2] = HI[3 * k + 2];
+          }
+          ++xq;
+        }
       }
       CD[c0 / kChunk] = part;
     }

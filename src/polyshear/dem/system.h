@@ -209,6 +209,10 @@ class System {
   std::vector<double> xh_[2];
   int xh_cur_ = 0;
   std::vector<ThreadSlot> slots_;
+  struct Cand {
+    int k, i;  // pair, row grain
+  };
+  std::vector<std::vector<Cand>> cand_;  // per block: the kept pairs of a chunk (pair_block)
   std::shared_ptr<Team> team_;
   std::vector<double> chunk_diss_;
   int blk_threads_ = -1;  // thread count the blocks were made for (-1: invalid)

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Interleaved before/after rounds on cached packings (docs/performance.md): for every round, every
+# N, every binary and every thread count, one `shear-sim --resume WORK/poly-le<N>.ckpt` run; prints
+# the wall ns per particle-step and the time split of the shear summary line, and the md5 of the
+# TSV series (equal md5 = byte-identical results).
+#
+# Usage: bench/ab.sh SHEAR_SIM_A SHEAR_SIM_B ...      (the binaries to compare)
+# Environment: WORK [build/bench], NS ["5000 20000"], THREADS ["1"], ROUNDS [3],
+#   WORKLOAD [poly-le], AUTOGROUP_NICE (as in run-bench.sh; with setsid -w).
+set -euo pipefail
+if [ -n "${AUTOGROUP_NICE:-}" ]; then
+  echo "$AUTOGROUP_NICE" >/proc/self/autogroup || { echo "ab: cannot set the autogroup nice" >&2; exit 1; }
+fi
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+WORK=${WORK:-build/bench}
+NS=${NS:-"5000 20000"}
+THREADS=${THREADS:-1}
+ROUNDS=${ROUNDS:-3}
+WORKLOAD=${WORKLOAD:-poly-le}
+[ $# -ge 1 ] || { echo "usage: bench/ab.sh SHEAR_SIM ..." >&2; exit 2; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+printf "%-5s %6s %3s %-28s %9s %-32s %s\n" round N thr binary "ns/p-step" "md5 of the TSV" "split % (neighbour pairs walls integrate)"
+for r in $(seq 1 "$ROUNDS"); do
+  for n in $NS; do
+    for t in $THREADS; do
+      for b in "$@"; do
+        "$b" --resume "$WORK/$WORKLOAD$n.ckpt" --any-version --threads "$t" --quiet --tsv >"$tmp/o.tsv" 2>"$tmp/o.err"
+        l=$(grep 'shear:' "$tmp/o.err")
+        ns=$(sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/' <<<"$l")
+        sp=$(sed -E 's/.*split %: neighbour ([0-9.-]+) pairs ([0-9.-]+) walls ([0-9.-]+) integrate ([0-9.-]+).*/\1 \2 \3 \4/' <<<"$l")
+        printf "%-5s %6s %3s %-28s %9s %-32s %s\n" "$r" "$n" "$t" "$(basename "$(dirname "$b")")/$(basename "$b")" "$ns" "$(md5sum <"$tmp/o.tsv" | cut -c1-32)" "$sp"
+      done
+    done
+  done
+done
+echo "# load average: $(cut -d' ' -f1-3 /proc/loadavg); $(cat /proc/self/autogroup 2>/dev/null)"
