@@ -15,12 +15,18 @@ namespace polyshear::dem {
 
 namespace {
 
+/// A grain as the search reads it (one stream per level, in cell order).
+struct Member {
+  double x, y, z, r;
+};
+
 struct Level {
   double r_max = 0;
   double cell = 0;  // requested cell width
   int nx = 1, ny = 1, nz = 1;
   double wx = 1, wy = 1, wz = 1, z0 = 0;
   std::vector<int> cell_start, items;  // counting-sorted members
+  std::vector<Member> at;              // the members' centres and radii, in the order of items
 };
 
 inline int cell_coord(double v, double w, int n) {
@@ -164,6 +170,13 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       const auto L = static_cast<std::size_t>(level[i]);
       lv[L].items[static_cast<std::size_t>(fill[L][cell_of[i]]++)] = static_cast<int>(i);
     }
+    for (auto& g : lv) {
+      g.at.resize(g.items.size());
+      for (std::size_t q = 0; q < g.items.size(); ++q) {
+        const auto j = static_cast<std::size_t>(g.items[q]);
+        g.at[q] = {p.x[j], p.y[j], p.z[j], p.radius[j]};
+      }
+    }
   }
   // Search: grains split into contiguous ranges, one per thread, each with its own pair vector
   // (finish_csr makes the same list from any split).
@@ -228,17 +241,30 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
             for (int q = g.cell_start[c]; q < g.cell_start[c + 1]; ++q) {
               const int j = g.items[static_cast<std::size_t>(q)];
               if (L == level[i] && j <= static_cast<int>(i)) continue;
+              const Member& mj = g.at[static_cast<std::size_t>(q)];
               // Minimum image without divisions (wrapped coordinates: |d| < L); it differs from
               // Box::minimum_image only for |d| ~ L/2, far beyond any cut-off (same list).
-              double dx = p.x[j] - xi, dy = p.y[j] - yi, dz = p.z[j] - zi;
+              double dx = mj.x - xi, dy = mj.y - yi, dz = mj.z - zi;
               if (le) {
-                box.minimum_image(dx, dy, dz);
+                // Box::minimum_image without its divisions where they give the same result: the
+                // z image by comparison (it differs only for |dz| ~ lz/2, far beyond any cut-off),
+                // and the general x wrap only for pairs through z = 0 / lz (x shifted by the
+                // image offset); otherwise the plain x image, as above.
+                const double kz = dz > hlz ? 1.0 : (dz < -hlz ? -1.0 : 0.0);
+                dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
+                if (kz != 0) {
+                  dz -= box.lz * kz;
+                  dx -= kz * box.le_offset;
+                  dx -= box.lx * std::floor(dx / box.lx + 0.5);
+                } else {
+                  dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
+                }
               } else {
                 dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
                 dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
                 if (box.periodic_z) dz = dz > hlz ? dz - box.lz : (dz < -hlz ? dz + box.lz : dz);
               }
-              const double cut = ri + p.radius[j] + skin;
+              const double cut = ri + mj.r + skin;
               if (dx * dx + dy * dy + dz * dz < cut * cut)
                 pairs.emplace_back(std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j));
             }

@@ -569,6 +569,7 @@ void System::compute_forces(const Law& law) {
   update_blocks(nt);
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
   if (nt > 1) fill_ghosts(0, 1);
+  for (auto* v : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) std::fill(v->begin(), v->end(), 0.0);
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
   for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b);
   finish_pairs();
@@ -639,8 +640,7 @@ void System::pair_block(const Law& law, std::size_t b) {
     }
     return rel;
   };
-  std::fill(FX + b0, FX + b1, 0.0), std::fill(FY + b0, FY + b1, 0.0), std::fill(FZ + b0, FZ + b1, 0.0);
-  std::fill(TX + b0, TX + b1, 0.0), std::fill(TY + b0, TY + b1, 0.0), std::fill(TZ + b0, TZ + b1, 0.0);
+  // The forces and torques of the block start from zero (cleared by the step's drift).
   // The j side of the cross pairs into this block (pairs of earlier blocks' rows, increasing k).
   for (std::size_t e = xin_start_[b]; e < xin_start_[b + 1]; ++e) {
     const CrossIn& c = xin_[e];
@@ -972,10 +972,14 @@ void System::step_impl(const Law& law) {
     int my_bad = 0;
     for (std::size_t b = t; b < nb2; b += team) {
       if (t == 0 && b == 0 && walls.empty()) t3 = Clock::now();
-      half_kick(p, h, blk_[b], blk_[b + 1]);
-      for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i) {
-        const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
-        my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+      // In chunks of kChunk grains, so that the scan reads what the kick has just written.
+      for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
+        const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
+        half_kick(p, h, c0, c1);
+        for (std::size_t i = c0; i < c1; ++i) {
+          const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
+          my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+        }
       }
     }
     slots_[t].bad = my_bad;
@@ -996,14 +1000,18 @@ void System::step_impl(const Law& law) {
       const Box bx = box;
       const double step = dt;
       PackedGrain* const PK = pack_.data();
-      const double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
+      double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
+      double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
       double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
       const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
       Top2 top;  // the two largest squared displacements
       double vm = 0;
-      for (std::size_t b = t; b < nb; b += team) {
-        half_kick(p, h, blk_[b], blk_[b + 1]);
-        for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i) {
+      // In chunks of kChunk grains, so that the drift reads what the kick has just written.
+      for (std::size_t b = t; b < nb; b += team)
+        for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
+        const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
+        half_kick(p, h, c0, c1);
+        for (std::size_t i = c0; i < c1; ++i) {
           double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
           if (bx.lees_edwards) {
             // Crossing z: re-enters shifted by the image offset with vx changed by the image
@@ -1030,6 +1038,8 @@ void System::step_impl(const Law& law) {
           q.vy = dashpot_velocity(VY[i], im, FY[i], OY[i]);
           q.vz = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
           OX[i] = FX[i], OY[i] = FY[i], OZ[i] = FZ[i];
+          // F and T are used up: the pair loop sums the next evaluation from zero.
+          FX[i] = FY[i] = FZ[i] = 0, TX[i] = TY[i] = TZ[i] = 0;
           PackedVelocity& u = PV[i];
           u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
           vm = std::max(vm, std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]));
