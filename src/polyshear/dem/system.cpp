@@ -195,18 +195,29 @@ struct PairEval {
   double diss;        // energy dissipated in the step (J)
 };
 
+/// A kept pair between the stages of the pair loop (System::pair_block): its kinematics, its
+/// result, the radius of j and, for a cross pair, its receiving entry (-1 otherwise).
+struct Staged {
+  ContactKinematics c;
+  PairEval o;
+  double rj;
+  int entry;
+};
+/// Pairs per batch of the staged pair loop (a few kB, in L1).
+constexpr std::size_t kBatch = 64;
+
 /// Energy 0.5 kt |h|^2 (J) of a tangential spring of stiffness kt stretched by h (m).
 inline double spring_energy(double kt, const double* h) {
   return 0.5 * kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
 }
 
-/// Evaluates the pair of grains i and j (packed positions, radii and velocities pi, pj, vi, vj)
-/// with damping coefficient cn; h is its tangential history (laws with history), updated in place
-/// for a contact (the caller clears it otherwise).
-template <class Law>
-[[gnu::always_inline]] inline void eval_pair(const Law& law, const PairGeo& g, const PackedGrain& pi,
-                                             const PackedGrain& pj, const PackedVelocity& vi,
-                                             const PackedVelocity& vj, double cn, double* h, PairEval& o) {
+/// First stage of a pair evaluation (eval_pair): the geometry and kinematics of the pair of grains
+/// i and j (packed positions, radii and velocities pi, pj, vi, vj) with damping coefficient cn.
+/// Sets o.kind; for kind 1 (dashpot share only) o is complete, for kind 2 (contact) c holds what
+/// the contact law reads (pair_law completes o).
+[[gnu::always_inline]] inline void pair_geometry(const PairGeo& g, const PackedGrain& pi, const PackedGrain& pj,
+                                                 const PackedVelocity& vi, const PackedVelocity& vj, double cn,
+                                                 ContactKinematics& c, PairEval& o) {
   const double dt = g.dt;
   double dx = near_image(pj.x - pi.x, g.lx, g.hlx, true), dz = near_image(pj.z - pi.z, g.lz, g.hlz, g.pz);
   const double dy = near_image(pj.y - pi.y, g.ly, g.hly, true);
@@ -230,7 +241,6 @@ template <class Law>
     return;
   }
   const double d = std::sqrt(r2), inv_d = 1.0 / d;
-  ContactKinematics c;
   c.delta = sr - d;
   c.nx = dx * inv_d, c.ny = dy * inv_d, c.nz = dz * inv_d;
   // Normal relative speed (rotation does not contribute) and the boundary weight.
@@ -255,15 +265,33 @@ template <class Law>
   c.vy = vi.vy - vj.vy + (sz * c.nx - sx * c.nz);
   c.vz = vi.vz - vj.vz + (sx * c.ny - sy * c.nx);
   c.cn = cn;
+  o.kind = 2;
+}
+
+/// Second stage (kind 2): the contact law on c; h is the pair's tangential history (laws with
+/// history), updated in place.
+template <class Law>
+[[gnu::always_inline]] inline void pair_law(const Law& law, double dt, const ContactKinematics& c, double* h,
+                                            PairEval& o) {
   double fx, fy, fz, fn, de;
   law.evaluate(c, dt, h, fx, fy, fz, fn, de);
-  o.kind = 2;
   o.diss = de;
   o.delta = c.delta;
   o.fx = fx, o.fy = fy, o.fz = fz;
   if constexpr (Law::kHistory) {
     o.cx = c.ny * fz - c.nz * fy, o.cy = c.nz * fx - c.nx * fz, o.cz = c.nx * fy - c.ny * fx;
   }
+}
+
+/// Evaluates the pair of grains i and j (both stages); h is its tangential history (laws with
+/// history), updated in place for a contact (the caller clears it otherwise).
+template <class Law>
+[[gnu::always_inline]] inline void eval_pair(const Law& law, const PairGeo& g, const PackedGrain& pi,
+                                             const PackedGrain& pj, const PackedVelocity& vi,
+                                             const PackedVelocity& vj, double cn, double* h, PairEval& o) {
+  ContactKinematics c;
+  pair_geometry(g, pi, pj, vi, vj, cn, c, o);
+  if (o.kind == 2) pair_law(law, g.dt, c, h, o);
 }
 }  // namespace
 
@@ -515,6 +543,9 @@ void System::update_blocks(int nt) {
   for (std::size_t c0 = 0; c0 < n; c0 += kChunk)
     most = std::max(most, static_cast<std::size_t>(pairs_.start[std::min(c0 + kChunk, n)] - pairs_.start[c0]));
   cand_.resize(nb);
+  pair_i_.resize(np);
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(pair_i_.begin() + pairs_.start[i], pair_i_.begin() + pairs_.start[i + 1], static_cast<int>(i));
   for (auto& c : cand_) c.resize(most);
   slots_.assign(nb, ThreadSlot{});
   blk_threads_ = nt;
@@ -604,6 +635,7 @@ void System::pair_block(const Law& law, std::size_t b) {
   // them in registers (no reloads of the vectors' data pointers after every store).
   const int* const PS = pairs_.start.data();
   const int* const PJ = pairs_.j.data();
+  const int* const PI = pair_i_.data();
   const double* const CN = pair_cn_.data();
   double* const PF = pair_f_.data();
   double* const PD = pair_delta_.data();
@@ -668,6 +700,7 @@ void System::pair_block(const Law& law, std::size_t b) {
   // pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
   // order, each grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
+  Staged st[kBatch];
   auto rows = [&](auto cross_pairs) {
     constexpr bool kCross = decltype(cross_pairs)::value;
     std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
@@ -675,72 +708,97 @@ void System::pair_block(const Law& law, std::size_t b) {
     for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
       const std::size_t c1 = std::min(c0 + kChunk, b1);
       std::size_t nc = 0;
-      for (std::size_t i = c0; i < c1; ++i) {
-        const PackedGrain pi = PK[i];
-        const int k_end = PS[i + 1];
-        for (int kk = PS[i]; kk < k_end; ++kk) {
-          const auto k = static_cast<std::size_t>(kk);
-          const auto j = static_cast<std::size_t>(PJ[k]);
-          bool keep;
-          if (kCross && j >= b1) {
-            keep = true;
-          } else {
-            const PackedGrain& pj = PK[j];
-            const double dzr = pj.z - pi.z;
-            const double dx = near_image(pj.x - pi.x, g.lx, g.hlx, true), dz = near_image(dzr, g.lz, g.hlz, g.pz);
-            const double dy = near_image(pj.y - pi.y, g.ly, g.hly, true);
-            const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
-            const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
-            const double reach = sr + g.dt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
-            keep = !(r2 > reach * reach * reach_tol) | (PD[k] != 0) | (g.le & ((dzr > g.hlz) | (dzr < -g.hlz)));
-          }
-          CA[nc] = {kk, static_cast<int>(i)};
-          nc += keep ? 1 : 0;
-        }
-      }
-      double part = 0;
-      for (std::size_t c = 0; c < nc; ++c) {
-        const auto k = static_cast<std::size_t>(CA[c].k);
-        const auto i = static_cast<std::size_t>(CA[c].i);
+      // One flat loop over the chunk's pairs (the rows are short: a loop per row costs a
+      // mispredicted exit per row). The minimum image without branches: it may differ from
+      // near_image only in the sign of a zero, which r2 does not see.
+      const double pz = g.pz ? 1.0 : 0.0;
+      for (int kk = PS[c0], k_end = PS[c1]; kk < k_end; ++kk) {
+        const auto k = static_cast<std::size_t>(kk);
+        const auto i = static_cast<std::size_t>(PI[k]);
         const auto j = static_cast<std::size_t>(PJ[k]);
-        const bool cross = kCross && j >= b1;
-        const Ghost* const gj = cross ? &GH[XO[xq].slot] : nullptr;
-        PairEval o;
-        eval_pair(law, g, PK[i], cross ? gj->g : PK[j], PV[i], cross ? gj->v : PV[j], CN[k],
-                  Law::kHistory ? &HI[3 * k] : nullptr, o);
-        if (o.kind == 0) {
-          const double rel = clear(k);
-          if (rel != 0) part += rel;
+        bool keep;
+        if (kCross && j >= b1) {
+          keep = true;
         } else {
-          // Energy dissipated in the step: the law's, plus the spring of a contact that has
-          // just opened (kind 1 after a contact).
-          part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
-          FX[i] += o.fx, FY[i] += o.fy, FZ[i] += o.fz;
-          if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
-          PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
-          if (o.kind == 1) {
-            PD[k] = -1;  // marks a force without contact (reduced, never exported)
-            if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
-          } else {
-            PD[k] = o.delta;
-            const double ri = R[i];
-            if constexpr (Law::kHistory) {
-              const double ai = ri - 0.5 * o.delta;
-              TX[i] += ai * o.cx, TY[i] += ai * o.cy, TZ[i] += ai * o.cz;
-              if (!cross) {
-                const double aj = R[j] - 0.5 * o.delta;
-                TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
-              }
-            }
-            if (o.delta > kMaxOverlapFraction * std::min(ri, cross ? gj->g.r : R[j])) my_fail = std::min(my_fail, k);
-          }
+          const PackedGrain& pi = PK[i];
+          const PackedGrain& pj = PK[j];
+          const double ddx = pj.x - pi.x, ddy = pj.y - pi.y, dzr = pj.z - pi.z;
+          const double dx = ddx - (ddx > g.hlx ? g.lx : 0.0) + (ddx < -g.hlx ? g.lx : 0.0);
+          const double dy = ddy - (ddy > g.hly ? g.ly : 0.0) + (ddy < -g.hly ? g.ly : 0.0);
+          const double dz = dzr - (dzr > g.hlz ? g.lz * pz : 0.0) + (dzr < -g.hlz ? g.lz * pz : 0.0);
+          const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
+          const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
+          const double reach = sr + g.dt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
+          keep = !(r2 > reach * reach * reach_tol) | (PD[k] != 0) | (g.le & ((dzr > g.hlz) | (dzr < -g.hlz)));
         }
-        if (cross) {
-          if constexpr (Law::kHistory) {
-            const std::size_t w = 3 * static_cast<std::size_t>(XO[xq].entry);
-            XW[w] = HI[3 * k], XW[w + 1] = HI[3 * k + 1], XW[w + 2] = HI[3 * k + 2];
+        CA[nc] = {kk, static_cast<int>(i)};
+        nc += keep ? 1 : 0;
+      }
+      // The kept pairs in batches of kBatch, in three stages: geometry (every pair of the batch,
+      // independent iterations, so that the square roots and divisions of consecutive pairs
+      // overlap), the contact law (the contacts of the batch, likewise), then in pair order the
+      // sums onto the grains, the pair records and the dissipation.
+      double part = 0;
+      for (std::size_t c0b = 0; c0b < nc; c0b += kBatch) {
+        const std::size_t nbt = std::min(nc - c0b, kBatch);
+        Staged* const ST = st;
+        for (std::size_t c = 0; c < nbt; ++c) {
+          Staged& r = ST[c];
+          const auto k = static_cast<std::size_t>(CA[c0b + c].k);
+          const auto i = static_cast<std::size_t>(CA[c0b + c].i);
+          const auto j = static_cast<std::size_t>(PJ[k]);
+          const bool cross = kCross && j >= b1;
+          const Ghost* const gj = cross ? &GH[XO[xq].slot] : nullptr;
+          r.entry = cross ? XO[xq].entry : -1;
+          if (cross) ++xq;
+          const PackedGrain& pj = cross ? gj->g : PK[j];
+          r.rj = pj.r;
+          pair_geometry(g, PK[i], pj, PV[i], cross ? gj->v : PV[j], CN[k], r.c, r.o);
+        }
+        for (std::size_t c = 0; c < nbt; ++c) {
+          Staged& r = ST[c];
+          if (r.o.kind == 2) pair_law(law, g.dt, r.c, Law::kHistory ? &HI[3 * static_cast<std::size_t>(CA[c0b + c].k)] : nullptr, r.o);
+        }
+        for (std::size_t c = 0; c < nbt; ++c) {
+          const Staged& r = ST[c];
+          const PairEval& o = r.o;
+          const auto k = static_cast<std::size_t>(CA[c0b + c].k);
+          const auto i = static_cast<std::size_t>(CA[c0b + c].i);
+          const auto j = static_cast<std::size_t>(PJ[k]);
+          const bool cross = kCross && r.entry >= 0;
+          if (o.kind == 0) {
+            const double rel = clear(k);
+            if (rel != 0) part += rel;
+          } else {
+            // Energy dissipated in the step: the law's, plus the spring of a contact that has
+            // just opened (kind 1 after a contact).
+            part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
+            FX[i] += o.fx, FY[i] += o.fy, FZ[i] += o.fz;
+            if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
+            PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
+            if (o.kind == 1) {
+              PD[k] = -1;  // marks a force without contact (reduced, never exported)
+              if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
+            } else {
+              PD[k] = o.delta;
+              const double ri = R[i];
+              if constexpr (Law::kHistory) {
+                const double ai = ri - 0.5 * o.delta;
+                TX[i] += ai * o.cx, TY[i] += ai * o.cy, TZ[i] += ai * o.cz;
+                if (!cross) {
+                  const double aj = R[j] - 0.5 * o.delta;
+                  TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
+                }
+              }
+              if (o.delta > kMaxOverlapFraction * std::min(ri, r.rj)) my_fail = std::min(my_fail, k);
+            }
           }
-          ++xq;
+          if (cross) {
+            if constexpr (Law::kHistory) {
+              const std::size_t w = 3 * static_cast<std::size_t>(r.entry);
+              XW[w] = HI[3 * k], XW[w + 1] = HI[3 * k + 1], XW[w + 2] = HI[3 * k + 2];
+            }
+          }
         }
       }
       CD[c0 / kChunk] = part;

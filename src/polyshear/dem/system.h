@@ -212,6 +212,7 @@ class System {
   struct Cand {
     int k, i;  // pair, row grain
   };
+  std::vector<int> pair_i_;             // row grain of every listed pair
   std::vector<std::vector<Cand>> cand_;  // per block: the kept pairs of a chunk (pair_block)
   std::shared_ptr<Team> team_;
   std::vector<double> chunk_diss_;
