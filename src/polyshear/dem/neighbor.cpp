@@ -194,6 +194,19 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   pairs.reserve((hint + hint / 4) / team + 16);
   std::vector<int> xs, ys, zs;
   std::vector<std::vector<int>> le_xs;  // Lees-Edwards: the x cells of each z layer
+  // The x cells as runs of consecutive cells [first, last] (at most two: a periodic wrap): the
+  // members of a run are contiguous in items, so one loop per run instead of one per cell.
+  std::vector<std::pair<int, int>> xr;
+  std::vector<std::vector<std::pair<int, int>>> le_xr;
+  auto runs = [](const std::vector<int>& v, std::vector<std::pair<int, int>>& r) {
+    r.clear();
+    for (std::size_t u = 0; u < v.size();) {
+      std::size_t w = u;
+      while (w + 1 < v.size() && v[w + 1] == v[w] + 1) ++w;
+      r.emplace_back(v[u], v[w]);
+      u = w + 1;
+    }
+  };
   for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
     for (int L = 0; L <= level[i]; ++L) {
@@ -215,6 +228,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
         }
       };
       range(xi, R, g.wx, g.nx, true, xs);
+      runs(xs, xr);
       range(yi, R, g.wy, g.ny, true, ys);
       range(zi - g.z0, R, g.wz, g.nz, box.periodic_z, zs);
       if (le) {
@@ -224,6 +238,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
         const int a = static_cast<int>(std::floor((zi - g.z0 - R) / g.wz));
         const bool all_z = static_cast<int>(std::floor((zi - g.z0 + R) / g.wz)) - a + 1 >= g.nz;
         le_xs.resize(zs.size());
+        le_xr.resize(zs.size());
         for (std::size_t q = 0; q < zs.size(); ++q) {
           if (all_z) {
             range(0.0, box.lx, g.wx, g.nx, true, le_xs[q]);
@@ -231,14 +246,15 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
             const int k = (a + static_cast<int>(q) - zs[q]) / g.nz;  // exact: q + a = zs[q] + k nz
             range(xi - k * box.le_offset, R, g.wx, g.nx, true, le_xs[q]);
           }
+          runs(le_xs[q], le_xr[q]);
         }
       }
       for (std::size_t qz = 0; qz < zs.size(); ++qz)
         for (int cy : ys)
-          for (int cx : le ? le_xs[qz] : xs) {
+          for (const auto& [cx0, cx1] : le ? le_xr[qz] : xr) {
             const int cz = zs[qz];
-            const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx;
-            for (int q = g.cell_start[c]; q < g.cell_start[c + 1]; ++q) {
+            const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx;
+            for (int q = g.cell_start[c + static_cast<std::size_t>(cx0)], q_end = g.cell_start[c + static_cast<std::size_t>(cx1) + 1]; q < q_end; ++q) {
               const int j = g.items[static_cast<std::size_t>(q)];
               if (L == level[i] && j <= static_cast<int>(i)) continue;
               const Member& mj = g.at[static_cast<std::size_t>(q)];
