@@ -600,7 +600,6 @@ void System::compute_forces(const Law& law) {
   update_blocks(nt);
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
   if (nt > 1) fill_ghosts(0, 1);
-  for (auto* v : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz}) std::fill(v->begin(), v->end(), 0.0);
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
   for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b);
   finish_pairs();
@@ -672,7 +671,8 @@ void System::pair_block(const Law& law, std::size_t b) {
     }
     return rel;
   };
-  // The forces and torques of the block start from zero (cleared by the step's drift).
+  std::fill(FX + b0, FX + b1, 0.0), std::fill(FY + b0, FY + b1, 0.0), std::fill(FZ + b0, FZ + b1, 0.0);
+  std::fill(TX + b0, TX + b1, 0.0), std::fill(TY + b0, TY + b1, 0.0), std::fill(TZ + b0, TZ + b1, 0.0);
   // The j side of the cross pairs into this block (pairs of earlier blocks' rows, increasing k).
   for (std::size_t e = xin_start_[b]; e < xin_start_[b + 1]; ++e) {
     const CrossIn& c = xin_[e];
@@ -1058,9 +1058,8 @@ void System::step_impl(const Law& law) {
       const Box bx = box;
       const double step = dt;
       PackedGrain* const PK = pack_.data();
-      double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
-      double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
-      double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
+      const double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
+      const double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
       const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
       Top2 top;  // the two largest squared displacements
       double vm = 0;
@@ -1095,9 +1094,6 @@ void System::step_impl(const Law& law) {
           q.vx = dashpot_velocity(VX[i], im, FX[i], OX[i]);
           q.vy = dashpot_velocity(VY[i], im, FY[i], OY[i]);
           q.vz = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
-          OX[i] = FX[i], OY[i] = FY[i], OZ[i] = FZ[i];
-          // F and T are used up: the pair loop sums the next evaluation from zero.
-          FX[i] = FY[i] = FZ[i] = 0, TX[i] = TY[i] = TZ[i] = 0;
           PackedVelocity& u = PV[i];
           u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
           vm = std::max(vm, std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]));
@@ -1126,6 +1122,9 @@ void System::step_impl(const Law& law) {
         else if (w.side < 0) zhi = std::min(zhi, w.z_base);
         else bad = 1;  // not a valid side: the full check below
       }
+      // The forces of this evaluation become the previous ones (the drift has used both): a swap
+      // instead of a copy; the pair loop clears p.fx before it sums the new forces.
+      p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
       time += dt;
       ++step_count;
       t1 = t2 = Clock::now();
