@@ -221,7 +221,11 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
           if (b - a + 1 >= nc) {
             for (int q = 0; q < nc; ++q) v.push_back(q);
           } else {
-            for (int q = a; q <= b; ++q) v.push_back(((q % nc) + nc) % nc);
+            // The wrapped first cell, then consecutive cells with a wrap (one modulo per range).
+            for (int q = a, r = ((a % nc) + nc) % nc; q <= b; ++q) {
+              v.push_back(r);
+              if (++r == nc) r = 0;
+            }
           }
         } else {
           for (int q = std::max(a, 0); q <= std::min(b, nc - 1); ++q) v.push_back(q);

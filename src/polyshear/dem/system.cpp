@@ -160,13 +160,14 @@ inline double dashpot_velocity(double v_half, double half_dt_over_m, double f, d
   return v_half + half_dt_over_m * ((1 + kDashpotBeta) * f - kDashpotBeta * f_old);
 }
 
-/// Half kick v += (h/m) f, w += (h/I) t of grains [a, b): element-wise, so it vectorises (restrict
+/// Half kick v += (h/m) f, w += (h/I) t of grains [a, b) (f: f_x, f_y, f_z; t: p.t): element-wise, so it vectorises (restrict
 /// pointers, OpenMP simd) without changing any result. (A separate loop: fused into the drift and
 /// check loops, which do not vectorise, it was 20 % slower on a dilute column, docs/performance.md.)
-inline void half_kick(Particles& p, double h, std::size_t a, std::size_t b) {
+inline void half_kick(Particles& p, double h, std::size_t a, std::size_t b, const std::vector<double>& f_x,
+                      const std::vector<double>& f_y, const std::vector<double>& f_z) {
   double *__restrict vx = p.vx.data(), *__restrict vy = p.vy.data(), *__restrict vz = p.vz.data();
   double *__restrict wx = p.wx.data(), *__restrict wy = p.wy.data(), *__restrict wz = p.wz.data();
-  const double *__restrict fx = p.fx.data(), *__restrict fy = p.fy.data(), *__restrict fz = p.fz.data();
+  const double *__restrict fx = f_x.data(), *__restrict fy = f_y.data(), *__restrict fz = f_z.data();
   const double *__restrict tx = p.tx.data(), *__restrict ty = p.ty.data(), *__restrict tz = p.tz.data();
   const double *__restrict im = p.inv_mass.data(), *__restrict ii = p.inv_inertia.data();
 #pragma omp simd
@@ -712,7 +713,9 @@ void System::pair_block(const Law& law, std::size_t b) {
       // mispredicted exit per row). The minimum image without branches: it may differ from
       // near_image only in the sign of a zero, which r2 does not see.
       const double pz = g.pz ? 1.0 : 0.0;
-      for (int kk = PS[c0], k_end = PS[c1]; kk < k_end; ++kk) {
+      int kk = PS[c0];
+      const int k_end = PS[c1];
+      for (; kk < k_end; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
         const auto i = static_cast<std::size_t>(PI[k]);
         const auto j = static_cast<std::size_t>(PJ[k]);
@@ -992,7 +995,12 @@ void System::step_impl(const Law& law) {
   // previous evaluation.
   box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
   if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
+  // The forces of the last evaluation become the previous ones: a swap instead of a copy (fox_
+  // now holds F(t), p.f F(t - dt); the drift reads both, the pair loop clears p.f and sums the
+  // new forces into it). Before the threads start, so no thread sees a half-done swap.
+  p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
   pack_.resize(n), vel_.resize(n);
+  chunk_diss_.resize((n + kChunk - 1) / kChunk);  // every entry is written by the pair loop
   const int nt = threads_for(n);
   update_blocks(nt);
   Clock::time_point t1, t2, t3;
@@ -1033,7 +1041,7 @@ void System::step_impl(const Law& law) {
       // In chunks of kChunk grains, so that the scan reads what the kick has just written.
       for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
         const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
-        half_kick(p, h, c0, c1);
+        half_kick(p, h, c0, c1, p.fx, p.fy, p.fz);
         for (std::size_t i = c0; i < c1; ++i) {
           const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
           my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
@@ -1058,8 +1066,8 @@ void System::step_impl(const Law& law) {
       const Box bx = box;
       const double step = dt;
       PackedGrain* const PK = pack_.data();
-      const double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
-      const double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
+      const double *const FX = fox_.data(), *const FY = foy_.data(), *const FZ = foz_.data();  // F(t)
+      const double *const OX = p.fx.data(), *const OY = p.fy.data(), *const OZ = p.fz.data();  // F(t - dt)
       const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
       Top2 top;  // the two largest squared displacements
       double vm = 0;
@@ -1067,7 +1075,7 @@ void System::step_impl(const Law& law) {
       for (std::size_t b = t; b < nb; b += team)
         for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
         const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
-        half_kick(p, h, c0, c1);
+        half_kick(p, h, c0, c1, fox_, foy_, foz_);
         for (std::size_t i = c0; i < c1; ++i) {
           double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
           if (bx.lees_edwards) {
@@ -1103,11 +1111,16 @@ void System::step_impl(const Law& law) {
       if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
     }
     sync();
+    // The list check, by every thread from the same slots in the same order (the same decision),
+    // so that no second barrier is needed: the master's serial part below writes nothing the other
+    // threads read before the next barrier (with walls: the one before the wall loop).
+    Top2 top;
+    double vm1 = 0;
+    for (std::size_t s = 0; s < team; ++s) top.merge(Top2{slots_[s].top_a, slots_[s].top_b}), vm1 = std::max(vm1, slots_[s].vm);
+    const bool moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
     if (t == 0) {
-      // The reductions (order-independent), the walls, the list check and rebuild (serial).
-      Top2 top;
-      for (std::size_t s = 0; s < team; ++s) top.merge(Top2{slots_[s].top_a, slots_[s].top_b}), vmax1 = std::max(vmax1, slots_[s].vm);
-      const bool moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
+      // The walls, the time and the step count (serial).
+      vmax1 = vm1;
       for (auto& w : walls) {
         w.z_base += w.vz * dt;
         if (w.kind == Wall::Kind::kProfile) {
@@ -1122,17 +1135,13 @@ void System::step_impl(const Law& law) {
         else if (w.side < 0) zhi = std::min(zhi, w.z_base);
         else bad = 1;  // not a valid side: the full check below
       }
-      // The forces of this evaluation become the previous ones (the drift has used both): a swap
-      // instead of a copy; the pair loop clears p.fx before it sums the new forces.
-      p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
       time += dt;
       ++step_count;
       t1 = t2 = Clock::now();
       rebuild = moved;
-      if (!moved) chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
     }
-    sync();
-    if (!rebuild) tail(t, team);
+    // (chunk_diss_ keeps its size between rebuilds; the pair loop writes every entry.)
+    if (!moved) tail(t, team);
   });
   if (rebuild) {
     // The list is rebuilt between two parallel regions (its own loops are threaded too).
