@@ -204,8 +204,9 @@ struct Staged {
   double rj;
   int entry;
 };
-/// Pairs per batch of the staged pair loop (a few kB, in L1).
-constexpr std::size_t kBatch = 64;
+/// Pairs per batch of the staged pair loop (~22 kB of records, in L1; 128 was 1-3 % faster than
+/// 64 at 20000 grains in 8 of 10 interleaved rounds, 256 no better).
+constexpr std::size_t kBatch = 128;
 
 /// Energy 0.5 kt |h|^2 (J) of a tangential spring of stiffness kt stretched by h (m).
 inline double spring_energy(double kt, const double* h) {
