@@ -15,12 +15,18 @@ namespace polyshear::dem {
 
 namespace {
 
+/// A grain as the search reads it (one stream per level, in cell order).
+struct Member {
+  double x, y, z, r;
+};
+
 struct Level {
   double r_max = 0;
   double cell = 0;  // requested cell width
   int nx = 1, ny = 1, nz = 1;
   double wx = 1, wy = 1, wz = 1, z0 = 0;
   std::vector<int> cell_start, items;  // counting-sorted members
+  std::vector<Member> at;              // the members' centres and radii, in the order of items
 };
 
 inline int cell_coord(double v, double w, int n) {
@@ -164,6 +170,13 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       const auto L = static_cast<std::size_t>(level[i]);
       lv[L].items[static_cast<std::size_t>(fill[L][cell_of[i]]++)] = static_cast<int>(i);
     }
+    for (auto& g : lv) {
+      g.at.resize(g.items.size());
+      for (std::size_t q = 0; q < g.items.size(); ++q) {
+        const auto j = static_cast<std::size_t>(g.items[q]);
+        g.at[q] = {p.x[j], p.y[j], p.z[j], p.radius[j]};
+      }
+    }
   }
   // Search: grains split into contiguous ranges, one per thread, each with its own pair vector
   // (finish_csr makes the same list from any split).
@@ -181,6 +194,19 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   pairs.reserve((hint + hint / 4) / team + 16);
   std::vector<int> xs, ys, zs;
   std::vector<std::vector<int>> le_xs;  // Lees-Edwards: the x cells of each z layer
+  // The x cells as runs of consecutive cells [first, last] (at most two: a periodic wrap): the
+  // members of a run are contiguous in items, so one loop per run instead of one per cell.
+  std::vector<std::pair<int, int>> xr;
+  std::vector<std::vector<std::pair<int, int>>> le_xr;
+  auto runs = [](const std::vector<int>& v, std::vector<std::pair<int, int>>& r) {
+    r.clear();
+    for (std::size_t u = 0; u < v.size();) {
+      std::size_t w = u;
+      while (w + 1 < v.size() && v[w + 1] == v[w] + 1) ++w;
+      r.emplace_back(v[u], v[w]);
+      u = w + 1;
+    }
+  };
   for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
     for (int L = 0; L <= level[i]; ++L) {
@@ -195,13 +221,18 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
           if (b - a + 1 >= nc) {
             for (int q = 0; q < nc; ++q) v.push_back(q);
           } else {
-            for (int q = a; q <= b; ++q) v.push_back(((q % nc) + nc) % nc);
+            // The wrapped first cell, then consecutive cells with a wrap (one modulo per range).
+            for (int q = a, r = ((a % nc) + nc) % nc; q <= b; ++q) {
+              v.push_back(r);
+              if (++r == nc) r = 0;
+            }
           }
         } else {
           for (int q = std::max(a, 0); q <= std::min(b, nc - 1); ++q) v.push_back(q);
         }
       };
       range(xi, R, g.wx, g.nx, true, xs);
+      runs(xs, xr);
       range(yi, R, g.wy, g.ny, true, ys);
       range(zi - g.z0, R, g.wz, g.nz, box.periodic_z, zs);
       if (le) {
@@ -211,6 +242,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
         const int a = static_cast<int>(std::floor((zi - g.z0 - R) / g.wz));
         const bool all_z = static_cast<int>(std::floor((zi - g.z0 + R) / g.wz)) - a + 1 >= g.nz;
         le_xs.resize(zs.size());
+        le_xr.resize(zs.size());
         for (std::size_t q = 0; q < zs.size(); ++q) {
           if (all_z) {
             range(0.0, box.lx, g.wx, g.nx, true, le_xs[q]);
@@ -218,27 +250,41 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
             const int k = (a + static_cast<int>(q) - zs[q]) / g.nz;  // exact: q + a = zs[q] + k nz
             range(xi - k * box.le_offset, R, g.wx, g.nx, true, le_xs[q]);
           }
+          runs(le_xs[q], le_xr[q]);
         }
       }
       for (std::size_t qz = 0; qz < zs.size(); ++qz)
         for (int cy : ys)
-          for (int cx : le ? le_xs[qz] : xs) {
+          for (const auto& [cx0, cx1] : le ? le_xr[qz] : xr) {
             const int cz = zs[qz];
-            const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx;
-            for (int q = g.cell_start[c]; q < g.cell_start[c + 1]; ++q) {
+            const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx;
+            for (int q = g.cell_start[c + static_cast<std::size_t>(cx0)], q_end = g.cell_start[c + static_cast<std::size_t>(cx1) + 1]; q < q_end; ++q) {
               const int j = g.items[static_cast<std::size_t>(q)];
               if (L == level[i] && j <= static_cast<int>(i)) continue;
+              const Member& mj = g.at[static_cast<std::size_t>(q)];
               // Minimum image without divisions (wrapped coordinates: |d| < L); it differs from
               // Box::minimum_image only for |d| ~ L/2, far beyond any cut-off (same list).
-              double dx = p.x[j] - xi, dy = p.y[j] - yi, dz = p.z[j] - zi;
+              double dx = mj.x - xi, dy = mj.y - yi, dz = mj.z - zi;
               if (le) {
-                box.minimum_image(dx, dy, dz);
+                // Box::minimum_image without its divisions where they give the same result: the
+                // z image by comparison (it differs only for |dz| ~ lz/2, far beyond any cut-off),
+                // and the general x wrap only for pairs through z = 0 / lz (x shifted by the
+                // image offset); otherwise the plain x image, as above.
+                const double kz = dz > hlz ? 1.0 : (dz < -hlz ? -1.0 : 0.0);
+                dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
+                if (kz != 0) {
+                  dz -= box.lz * kz;
+                  dx -= kz * box.le_offset;
+                  dx -= box.lx * std::floor(dx / box.lx + 0.5);
+                } else {
+                  dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
+                }
               } else {
                 dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
                 dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
                 if (box.periodic_z) dz = dz > hlz ? dz - box.lz : (dz < -hlz ? dz + box.lz : dz);
               }
-              const double cut = ri + p.radius[j] + skin;
+              const double cut = ri + mj.r + skin;
               if (dx * dx + dy * dy + dz * dz < cut * cut)
                 pairs.emplace_back(std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j));
             }

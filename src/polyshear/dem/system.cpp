@@ -160,13 +160,14 @@ inline double dashpot_velocity(double v_half, double half_dt_over_m, double f, d
   return v_half + half_dt_over_m * ((1 + kDashpotBeta) * f - kDashpotBeta * f_old);
 }
 
-/// Half kick v += (h/m) f, w += (h/I) t of grains [a, b): element-wise, so it vectorises (restrict
+/// Half kick v += (h/m) f, w += (h/I) t of grains [a, b) (f: f_x, f_y, f_z; t: p.t): element-wise, so it vectorises (restrict
 /// pointers, OpenMP simd) without changing any result. (A separate loop: fused into the drift and
 /// check loops, which do not vectorise, it was 20 % slower on a dilute column, docs/performance.md.)
-inline void half_kick(Particles& p, double h, std::size_t a, std::size_t b) {
+inline void half_kick(Particles& p, double h, std::size_t a, std::size_t b, const std::vector<double>& f_x,
+                      const std::vector<double>& f_y, const std::vector<double>& f_z) {
   double *__restrict vx = p.vx.data(), *__restrict vy = p.vy.data(), *__restrict vz = p.vz.data();
   double *__restrict wx = p.wx.data(), *__restrict wy = p.wy.data(), *__restrict wz = p.wz.data();
-  const double *__restrict fx = p.fx.data(), *__restrict fy = p.fy.data(), *__restrict fz = p.fz.data();
+  const double *__restrict fx = f_x.data(), *__restrict fy = f_y.data(), *__restrict fz = f_z.data();
   const double *__restrict tx = p.tx.data(), *__restrict ty = p.ty.data(), *__restrict tz = p.tz.data();
   const double *__restrict im = p.inv_mass.data(), *__restrict ii = p.inv_inertia.data();
 #pragma omp simd
@@ -195,18 +196,30 @@ struct PairEval {
   double diss;        // energy dissipated in the step (J)
 };
 
+/// A kept pair between the stages of the pair loop (System::pair_block): its kinematics, its
+/// result, the radius of j and, for a cross pair, its receiving entry (-1 otherwise).
+struct Staged {
+  ContactKinematics c;
+  PairEval o;
+  double rj;
+  int entry;
+};
+/// Pairs per batch of the staged pair loop (~22 kB of records, in L1; 128 was 1-3 % faster than
+/// 64 at 20000 grains in 8 of 10 interleaved rounds, 256 no better).
+constexpr std::size_t kBatch = 128;
+
 /// Energy 0.5 kt |h|^2 (J) of a tangential spring of stiffness kt stretched by h (m).
 inline double spring_energy(double kt, const double* h) {
   return 0.5 * kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
 }
 
-/// Evaluates the pair of grains i and j (packed positions, radii and velocities pi, pj, vi, vj)
-/// with damping coefficient cn; h is its tangential history (laws with history), updated in place
-/// for a contact (the caller clears it otherwise).
-template <class Law>
-[[gnu::always_inline]] inline void eval_pair(const Law& law, const PairGeo& g, const PackedGrain& pi,
-                                             const PackedGrain& pj, const PackedVelocity& vi,
-                                             const PackedVelocity& vj, double cn, double* h, PairEval& o) {
+/// First stage of a pair evaluation (eval_pair): the geometry and kinematics of the pair of grains
+/// i and j (packed positions, radii and velocities pi, pj, vi, vj) with damping coefficient cn.
+/// Sets o.kind; for kind 1 (dashpot share only) o is complete, for kind 2 (contact) c holds what
+/// the contact law reads (pair_law completes o).
+[[gnu::always_inline]] inline void pair_geometry(const PairGeo& g, const PackedGrain& pi, const PackedGrain& pj,
+                                                 const PackedVelocity& vi, const PackedVelocity& vj, double cn,
+                                                 ContactKinematics& c, PairEval& o) {
   const double dt = g.dt;
   double dx = near_image(pj.x - pi.x, g.lx, g.hlx, true), dz = near_image(pj.z - pi.z, g.lz, g.hlz, g.pz);
   const double dy = near_image(pj.y - pi.y, g.ly, g.hly, true);
@@ -230,7 +243,6 @@ template <class Law>
     return;
   }
   const double d = std::sqrt(r2), inv_d = 1.0 / d;
-  ContactKinematics c;
   c.delta = sr - d;
   c.nx = dx * inv_d, c.ny = dy * inv_d, c.nz = dz * inv_d;
   // Normal relative speed (rotation does not contribute) and the boundary weight.
@@ -255,15 +267,33 @@ template <class Law>
   c.vy = vi.vy - vj.vy + (sz * c.nx - sx * c.nz);
   c.vz = vi.vz - vj.vz + (sx * c.ny - sy * c.nx);
   c.cn = cn;
+  o.kind = 2;
+}
+
+/// Second stage (kind 2): the contact law on c; h is the pair's tangential history (laws with
+/// history), updated in place.
+template <class Law>
+[[gnu::always_inline]] inline void pair_law(const Law& law, double dt, const ContactKinematics& c, double* h,
+                                            PairEval& o) {
   double fx, fy, fz, fn, de;
   law.evaluate(c, dt, h, fx, fy, fz, fn, de);
-  o.kind = 2;
   o.diss = de;
   o.delta = c.delta;
   o.fx = fx, o.fy = fy, o.fz = fz;
   if constexpr (Law::kHistory) {
     o.cx = c.ny * fz - c.nz * fy, o.cy = c.nz * fx - c.nx * fz, o.cz = c.nx * fy - c.ny * fx;
   }
+}
+
+/// Evaluates the pair of grains i and j (both stages); h is its tangential history (laws with
+/// history), updated in place for a contact (the caller clears it otherwise).
+template <class Law>
+[[gnu::always_inline]] inline void eval_pair(const Law& law, const PairGeo& g, const PackedGrain& pi,
+                                             const PackedGrain& pj, const PackedVelocity& vi,
+                                             const PackedVelocity& vj, double cn, double* h, PairEval& o) {
+  ContactKinematics c;
+  pair_geometry(g, pi, pj, vi, vj, cn, c, o);
+  if (o.kind == 2) pair_law(law, g.dt, c, h, o);
 }
 }  // namespace
 
@@ -510,6 +540,15 @@ void System::update_blocks(int nt) {
     for (std::size_t e = 0; e < xin_.size(); ++e)
       for (int d = 0; d < 3; ++d) xh_[0][3 * e + static_cast<std::size_t>(d)] = hist_[3 * static_cast<std::size_t>(xin_[e].k) + static_cast<std::size_t>(d)];
   }
+  // Candidate buffers of the pair loop (pair_block): the most pairs of any chunk of rows.
+  std::size_t most = 0;
+  for (std::size_t c0 = 0; c0 < n; c0 += kChunk)
+    most = std::max(most, static_cast<std::size_t>(pairs_.start[std::min(c0 + kChunk, n)] - pairs_.start[c0]));
+  cand_.resize(nb);
+  pair_i_.resize(np);
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(pair_i_.begin() + pairs_.start[i], pair_i_.begin() + pairs_.start[i + 1], static_cast<int>(i));
+  for (auto& c : cand_) c.resize(most);
   slots_.assign(nb, ThreadSlot{});
   blk_threads_ = nt;
 }
@@ -597,6 +636,7 @@ void System::pair_block(const Law& law, std::size_t b) {
   // them in registers (no reloads of the vectors' data pointers after every store).
   const int* const PS = pairs_.start.data();
   const int* const PJ = pairs_.j.data();
+  const int* const PI = pair_i_.data();
   const double* const CN = pair_cn_.data();
   double* const PF = pair_f_.data();
   double* const PD = pair_delta_.data();
@@ -655,24 +695,81 @@ void System::pair_block(const Law& law, std::size_t b) {
   }
   std::size_t my_fail = np;
   // The rows, in two compiled variants: with cross pairs (threads) and without (one block).
+  // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
+  // pairs that can do anything in this step: those within the exact reach test of eval_pair (the
+  // same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz and cross pairs
+  // are always kept), and those that touched before (PD != 0: they must be cleared). Every other
+  // pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
+  // order, each grain's sums therefore in the same order as one pass over the list: the same bits.
+  Cand* const CA = cand_[b].data();
+  Staged st[kBatch];
   auto rows = [&](auto cross_pairs) {
     constexpr bool kCross = decltype(cross_pairs)::value;
     std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
+    const double reach_tol = 1 + 1e-9;
     for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
       const std::size_t c1 = std::min(c0 + kChunk, b1);
+      std::size_t nc = 0;
+      // One flat loop over the chunk's pairs (the rows are short: a loop per row costs a
+      // mispredicted exit per row). The minimum image without branches: it may differ from
+      // near_image only in the sign of a zero, which r2 does not see.
+      const double pz = g.pz ? 1.0 : 0.0;
+      int kk = PS[c0];
+      const int k_end = PS[c1];
+      for (; kk < k_end; ++kk) {
+        const auto k = static_cast<std::size_t>(kk);
+        const auto i = static_cast<std::size_t>(PI[k]);
+        const auto j = static_cast<std::size_t>(PJ[k]);
+        bool keep;
+        if (kCross && j >= b1) {
+          keep = true;
+        } else {
+          const PackedGrain& pi = PK[i];
+          const PackedGrain& pj = PK[j];
+          const double ddx = pj.x - pi.x, ddy = pj.y - pi.y, dzr = pj.z - pi.z;
+          const double dx = ddx - (ddx > g.hlx ? g.lx : 0.0) + (ddx < -g.hlx ? g.lx : 0.0);
+          const double dy = ddy - (ddy > g.hly ? g.ly : 0.0) + (ddy < -g.hly ? g.ly : 0.0);
+          const double dz = dzr - (dzr > g.hlz ? g.lz * pz : 0.0) + (dzr < -g.hlz ? g.lz * pz : 0.0);
+          const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
+          const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
+          const double reach = sr + g.dt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
+          keep = !(r2 > reach * reach * reach_tol) | (PD[k] != 0) | (g.le & ((dzr > g.hlz) | (dzr < -g.hlz)));
+        }
+        CA[nc] = {kk, static_cast<int>(i)};
+        nc += keep ? 1 : 0;
+      }
+      // The kept pairs in batches of kBatch, in three stages: geometry (every pair of the batch,
+      // independent iterations, so that the square roots and divisions of consecutive pairs
+      // overlap), the contact law (the contacts of the batch, likewise), then in pair order the
+      // sums onto the grains, the pair records and the dissipation.
       double part = 0;
-      for (std::size_t i = c0; i < c1; ++i) {
-        double fx = FX[i], fy = FY[i], fz = FZ[i], tx = TX[i], ty = TY[i], tz = TZ[i];
-        const double ri = R[i];
-        const int k_end = PS[i + 1];
-        for (int kk = PS[i]; kk < k_end; ++kk) {
-          const auto k = static_cast<std::size_t>(kk);
+      for (std::size_t c0b = 0; c0b < nc; c0b += kBatch) {
+        const std::size_t nbt = std::min(nc - c0b, kBatch);
+        Staged* const ST = st;
+        for (std::size_t c = 0; c < nbt; ++c) {
+          Staged& r = ST[c];
+          const auto k = static_cast<std::size_t>(CA[c0b + c].k);
+          const auto i = static_cast<std::size_t>(CA[c0b + c].i);
           const auto j = static_cast<std::size_t>(PJ[k]);
           const bool cross = kCross && j >= b1;
           const Ghost* const gj = cross ? &GH[XO[xq].slot] : nullptr;
-          PairEval o;
-          eval_pair(law, g, PK[i], cross ? gj->g : PK[j], PV[i], cross ? gj->v : PV[j], CN[k],
-                    Law::kHistory ? &HI[3 * k] : nullptr, o);
+          r.entry = cross ? XO[xq].entry : -1;
+          if (cross) ++xq;
+          const PackedGrain& pj = cross ? gj->g : PK[j];
+          r.rj = pj.r;
+          pair_geometry(g, PK[i], pj, PV[i], cross ? gj->v : PV[j], CN[k], r.c, r.o);
+        }
+        for (std::size_t c = 0; c < nbt; ++c) {
+          Staged& r = ST[c];
+          if (r.o.kind == 2) pair_law(law, g.dt, r.c, Law::kHistory ? &HI[3 * static_cast<std::size_t>(CA[c0b + c].k)] : nullptr, r.o);
+        }
+        for (std::size_t c = 0; c < nbt; ++c) {
+          const Staged& r = ST[c];
+          const PairEval& o = r.o;
+          const auto k = static_cast<std::size_t>(CA[c0b + c].k);
+          const auto i = static_cast<std::size_t>(CA[c0b + c].i);
+          const auto j = static_cast<std::size_t>(PJ[k]);
+          const bool cross = kCross && r.entry >= 0;
           if (o.kind == 0) {
             const double rel = clear(k);
             if (rel != 0) part += rel;
@@ -680,7 +777,7 @@ void System::pair_block(const Law& law, std::size_t b) {
             // Energy dissipated in the step: the law's, plus the spring of a contact that has
             // just opened (kind 1 after a contact).
             part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
-            fx += o.fx, fy += o.fy, fz += o.fz;
+            FX[i] += o.fx, FY[i] += o.fy, FZ[i] += o.fz;
             if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
             PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
             if (o.kind == 1) {
@@ -688,26 +785,25 @@ void System::pair_block(const Law& law, std::size_t b) {
               if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
             } else {
               PD[k] = o.delta;
+              const double ri = R[i];
               if constexpr (Law::kHistory) {
                 const double ai = ri - 0.5 * o.delta;
-                tx += ai * o.cx, ty += ai * o.cy, tz += ai * o.cz;
+                TX[i] += ai * o.cx, TY[i] += ai * o.cy, TZ[i] += ai * o.cz;
                 if (!cross) {
                   const double aj = R[j] - 0.5 * o.delta;
                   TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
                 }
               }
-              if (o.delta > kMaxOverlapFraction * std::min(ri, cross ? gj->g.r : R[j])) my_fail = std::min(my_fail, k);
+              if (o.delta > kMaxOverlapFraction * std::min(ri, r.rj)) my_fail = std::min(my_fail, k);
             }
           }
           if (cross) {
             if constexpr (Law::kHistory) {
-              const std::size_t w = 3 * static_cast<std::size_t>(XO[xq].entry);
+              const std::size_t w = 3 * static_cast<std::size_t>(r.entry);
               XW[w] = HI[3 * k], XW[w + 1] = HI[3 * k + 1], XW[w + 2] = HI[3 * k + 2];
             }
-            ++xq;
           }
         }
-        FX[i] = fx, FY[i] = fy, FZ[i] = fz, TX[i] = tx, TY[i] = ty, TZ[i] = tz;
       }
       CD[c0 / kChunk] = part;
     }
@@ -900,7 +996,12 @@ void System::step_impl(const Law& law) {
   // previous evaluation.
   box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
   if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
+  // The forces of the last evaluation become the previous ones: a swap instead of a copy (fox_
+  // now holds F(t), p.f F(t - dt); the drift reads both, the pair loop clears p.f and sums the
+  // new forces into it). Before the threads start, so no thread sees a half-done swap.
+  p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
   pack_.resize(n), vel_.resize(n);
+  chunk_diss_.resize((n + kChunk - 1) / kChunk);  // every entry is written by the pair loop
   const int nt = threads_for(n);
   update_blocks(nt);
   Clock::time_point t1, t2, t3;
@@ -938,10 +1039,14 @@ void System::step_impl(const Law& law) {
     int my_bad = 0;
     for (std::size_t b = t; b < nb2; b += team) {
       if (t == 0 && b == 0 && walls.empty()) t3 = Clock::now();
-      half_kick(p, h, blk_[b], blk_[b + 1]);
-      for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i) {
-        const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
-        my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+      // In chunks of kChunk grains, so that the scan reads what the kick has just written.
+      for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
+        const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
+        half_kick(p, h, c0, c1, p.fx, p.fy, p.fz);
+        for (std::size_t i = c0; i < c1; ++i) {
+          const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
+          my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+        }
       }
     }
     slots_[t].bad = my_bad;
@@ -962,14 +1067,17 @@ void System::step_impl(const Law& law) {
       const Box bx = box;
       const double step = dt;
       PackedGrain* const PK = pack_.data();
-      const double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
-      double *const OX = fox_.data(), *const OY = foy_.data(), *const OZ = foz_.data();
+      const double *const FX = fox_.data(), *const FY = foy_.data(), *const FZ = foz_.data();  // F(t)
+      const double *const OX = p.fx.data(), *const OY = p.fy.data(), *const OZ = p.fz.data();  // F(t - dt)
       const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
       Top2 top;  // the two largest squared displacements
       double vm = 0;
-      for (std::size_t b = t; b < nb; b += team) {
-        half_kick(p, h, blk_[b], blk_[b + 1]);
-        for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i) {
+      // In chunks of kChunk grains, so that the drift reads what the kick has just written.
+      for (std::size_t b = t; b < nb; b += team)
+        for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
+        const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
+        half_kick(p, h, c0, c1, fox_, foy_, foz_);
+        for (std::size_t i = c0; i < c1; ++i) {
           double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
           if (bx.lees_edwards) {
             // Crossing z: re-enters shifted by the image offset with vx changed by the image
@@ -995,7 +1103,6 @@ void System::step_impl(const Law& law) {
           q.vx = dashpot_velocity(VX[i], im, FX[i], OX[i]);
           q.vy = dashpot_velocity(VY[i], im, FY[i], OY[i]);
           q.vz = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
-          OX[i] = FX[i], OY[i] = FY[i], OZ[i] = FZ[i];
           PackedVelocity& u = PV[i];
           u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
           vm = std::max(vm, std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]));
@@ -1005,11 +1112,16 @@ void System::step_impl(const Law& law) {
       if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
     }
     sync();
+    // The list check, by every thread from the same slots in the same order (the same decision),
+    // so that no second barrier is needed: the master's serial part below writes nothing the other
+    // threads read before the next barrier (with walls: the one before the wall loop).
+    Top2 top;
+    double vm1 = 0;
+    for (std::size_t s = 0; s < team; ++s) top.merge(Top2{slots_[s].top_a, slots_[s].top_b}), vm1 = std::max(vm1, slots_[s].vm);
+    const bool moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
     if (t == 0) {
-      // The reductions (order-independent), the walls, the list check and rebuild (serial).
-      Top2 top;
-      for (std::size_t s = 0; s < team; ++s) top.merge(Top2{slots_[s].top_a, slots_[s].top_b}), vmax1 = std::max(vmax1, slots_[s].vm);
-      const bool moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
+      // The walls, the time and the step count (serial).
+      vmax1 = vm1;
       for (auto& w : walls) {
         w.z_base += w.vz * dt;
         if (w.kind == Wall::Kind::kProfile) {
@@ -1028,10 +1140,9 @@ void System::step_impl(const Law& law) {
       ++step_count;
       t1 = t2 = Clock::now();
       rebuild = moved;
-      if (!moved) chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
     }
-    sync();
-    if (!rebuild) tail(t, team);
+    // (chunk_diss_ keeps its size between rebuilds; the pair loop writes every entry.)
+    if (!moved) tail(t, team);
   });
   if (rebuild) {
     // The list is rebuilt between two parallel regions (its own loops are threaded too).
