@@ -99,6 +99,13 @@ TEST_SUITE("cli/shear-sim") {
     // summary line on stderr
     CHECK(a.err.find("particle-steps/s") != std::string::npos);
     CHECK(a.err.find("neighbour rebuilds") != std::string::npos);
+    {
+      // The time split times disjoint parts of the shear phase (walls apart from the rest), so
+      // the remainder "other" is not negative beyond the rounding of six %.1f values.
+      const auto k = a.err.find(" other ");
+      REQUIRE(k != std::string::npos);
+      CHECK(std::stod(a.err.substr(k + 7)) >= -0.3);
+    }
     const long long n = total_steps(a.err);
     REQUIRE(n > 1000);
     // Interrupt once during compaction and once during shear, then resume.

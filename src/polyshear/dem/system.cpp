@@ -1027,7 +1027,8 @@ void System::step_impl(const Law& law) {
         finish_pairs();
         t3 = Clock::now();
         timing.pairs += seconds(t2, t3);
-        wall_forces(law, vmax1);
+        wall_forces(law, vmax1);  // timed as walls
+        t3 = Clock::now();        // the integration's share starts after the walls
       }
       sync();
     }
