@@ -26,7 +26,7 @@ design=$1 runs=$2 bin=${3:-build/bin}
 OV_TOL=${OV_TOL:-0.05} E_TOL=${E_TOL:-0.02} Z_TOL=${Z_TOL:-3} WARN_OML=${WARN_OML:-0.0125}
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 printf 'id\tpoint\ttwin\tgsd\tmu_p\ten\tpressure\tI_cw\tkappa\tdt_frac\tstrain\texit\tcpu\tn_particles\tmax_overlap\tomega\tomega_L\tenergy_res\tphi_s\tphi_s_err\tmu_eff\tmu_eff_err\tZ_c\tZ_c_err\tTg\tTg_err\tn_eff\tscene\tstatic_warned\n' >"$tmp/runs.tsv"
-while IFS=$'\t' read -r id point twin tier gsd mu en P I k dt box h strain oe sf seed scene; do
+while IFS=$'\t' read -r id point twin tier gsd mu en P I k dt box h strain oe sf seed scene _rest; do
   scene=${scene:-cell}
   [[ -f $runs/$id.rc ]] || continue
   rc=$(cat "$runs/$id.rc")
