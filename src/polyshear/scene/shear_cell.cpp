@@ -344,9 +344,7 @@ void ShearCell::build() {
   } else {  // M from the requested stiff-mode time t_s
     plate_mass_ = cfg_.servo_tau * cfg_.servo_tau * modulus_ * area / h_dense;
   }
-  plate_mass_ = std::max(plate_mass_, plate_mass_floor());
-  servo_tau_ = std::sqrt(plate_mass_ * h_dense / (modulus_ * area));
-  servo_margin_ = servo_tau_ / tc_aw;
+  set_plate_mass(plate_mass_);
   v_approach_ = compaction_approach_speed(cfg_);
   v_max_ = 4 * std::sqrt(cfg_.pressure / cfg_.density);
   // Compaction time limit: 100 inertial traversals of the initial column.
@@ -380,12 +378,7 @@ void ShearCell::set_dt_frac(double dt_frac) {
   cfg_.dt_frac = dt_frac;
   sys_.dt = dt_frac * tc_min_;
   set_schedule();
-  // The servo's plate keeps its mass unless the new step needs a heavier one (the floor).
-  plate_mass_ = std::max(plate_mass_, plate_mass_floor());
-  const double area = sys_.box.lx * sys_.box.ly, h_dense = solid_volume_ / (0.6 * area);
-  servo_tau_ = std::sqrt(plate_mass_ * h_dense / (modulus_ * area));
-  const double tc_aw = dem::contact_time(sys_.params.kn, 0.5 * cfg_.density * volume_of(d_aw_), cfg_.en);
-  servo_margin_ = servo_tau_ / tc_aw;
+  set_plate_mass(plate_mass_);  // kept, unless the new step needs a heavier plate (the floor)
   const std::pair<const char*, double> nums[] = {{"dt", sys_.dt}, {"dt_frac", dt_frac}, {"plate_mass", plate_mass_},
                                                  {"servo_time", servo_tau_}, {"servo_margin", servo_margin_}};
   for (const auto& [k, v] : nums) writer_.set_attribute(k, v);
@@ -464,6 +457,14 @@ double ShearCell::plate_mass_floor() const {
   // resolved by >= 20 steps per radian.
   const double area = sys_.box.lx * sys_.box.ly, h_dense = solid_volume_ / (0.6 * area);
   return modulus_ * area / h_dense * std::pow(20 * sys_.dt, 2);
+}
+
+void ShearCell::set_plate_mass(double mass) {
+  plate_mass_ = std::max(mass, plate_mass_floor());
+  const double area = sys_.box.lx * sys_.box.ly, h_dense = solid_volume_ / (0.6 * area);
+  servo_tau_ = std::sqrt(plate_mass_ * h_dense / (modulus_ * area));
+  const double tc_aw = dem::contact_time(sys_.params.kn, 0.5 * cfg_.density * volume_of(d_aw_), cfg_.en);
+  servo_margin_ = servo_tau_ / tc_aw;
 }
 
 double ShearCell::compaction_mass() const { return std::max(grains_mass_, plate_mass_floor()); }

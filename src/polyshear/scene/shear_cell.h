@@ -216,6 +216,8 @@ class ShearCell {
   void set_plate_velocity();
   void set_schedule();
   double plate_mass_floor() const;
+  /// The shear servo's plate: mass (floored by plate_mass_floor()), servo_tau_, servo_margin_.
+  void set_plate_mass(double mass);
   void output_row();
   void update_slip_factor();
   msr::Slab slab() const;
