@@ -43,15 +43,17 @@ if(POLYSHEAR_OPENMP)
   find_package(OpenMP COMPONENTS CXX)
 endif()
 
-# Version string: the project version plus the git commit when built from a checkout.
-set(POLYSHEAR_GIT "unknown")
+# Version string: the project version plus the git commit, taken at every build (cmake/version.cmake;
+# a configure-time value went stale when commits were built without re-running cmake).
 find_package(Git QUIET)
-if(GIT_FOUND AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=10
-                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                  OUTPUT_VARIABLE POLYSHEAR_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-endif()
-configure_file(src/polyshear/core/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp)
+set(POLYSHEAR_VERSION_ARGS -DSRC=${CMAKE_SOURCE_DIR}/src/polyshear/core/version.cpp.in
+    -DDST=${CMAKE_BINARY_DIR}/generated/version.cpp -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND ${CMAKE_COMMAND} ${POLYSHEAR_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+add_custom_target(polyshear_version
+  COMMAND ${CMAKE_COMMAND} ${POLYSHEAR_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/version.cpp
+  COMMENT "polyshear version string from git describe")
 
 # ---------------------------------------------------------------------------------------------
 # Core library: every .cpp under src/polyshear (one concept per file pair).
@@ -59,6 +61,7 @@ configure_file(src/polyshear/core/version.cpp.in ${CMAKE_BINARY_DIR}/generated/v
 file(GLOB_RECURSE POLYSHEAR_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/polyshear/*.cpp)
 add_library(polyshear_core STATIC ${POLYSHEAR_SOURCES} ${CMAKE_BINARY_DIR}/generated/version.cpp)
 target_include_directories(polyshear_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
+add_dependencies(polyshear_core polyshear_version)
 target_compile_options(polyshear_core PRIVATE ${POLYSHEAR_WARNINGS})
 target_link_libraries(polyshear_core PUBLIC Eigen3::Eigen GSL::gsl ${HDF5_C_LIBRARIES})
 target_include_directories(polyshear_core SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
