@@ -95,6 +95,17 @@ TEST_SUITE("cli/shear-sim") {
     REQUIRE(same.status == 0);
     CHECK(data_rows(same.out) == data_rows(shrt.out));
     CHECK(same.out.find("resume_changes") == std::string::npos);
+    // The whole original command line repeated (as scripts/run-step.sh does): no warning. A model
+    // flag with another value is ignored, with a warning naming it; the rows stay the run's.
+    CHECK(same.err.find("ignored with --resume") == std::string::npos);
+    const auto repeated = test::run(s.base + " --strain 0.1 --resume " + ck);
+    REQUIRE(repeated.status == 0);
+    CHECK(repeated.err.find("ignored with --resume") == std::string::npos);
+    CHECK(data_rows(repeated.out) == data_rows(shrt.out));
+    const auto other = test::run(resume + " --strain 0.1 --mu 0.5 --kappa 1000 --seed 3");
+    REQUIRE(other.status == 0);
+    CHECK(other.err.find("warning: --mu, --seed: ignored with --resume") != std::string::npos);
+    CHECK(data_rows(other.out) == data_rows(shrt.out));
 
     const auto ext = test::run(resume + " --strain 0.2");
     REQUIRE(ext.status == 0);

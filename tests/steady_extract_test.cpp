@@ -155,7 +155,7 @@ TEST_SUITE("cli/steady-extract") {
   TEST_CASE("--help documents the method, the inputs and the exit codes") {
     const auto r = run(tool("steady-extract") + " --help");
     CHECK(r.status == 0);
-    for (const char* s : {"--from-strain", "--no-header", "-o", "Chodera", "steady", "Exit status", "stdin"}) {
+    for (const char* s : {"--from-strain", "--to-strain", "--no-header", "-o", "Chodera", "steady", "Exit status", "stdin"}) {
       CAPTURE(s);
       CHECK(r.out.find(s) != std::string::npos);
     }
@@ -217,6 +217,50 @@ TEST_SUITE("cli/steady-extract") {
     REQUIRE(fs.status == 0);
     const auto tf = parse(fs.out);
     CHECK(cell(tf, 0, "plateau_start") == doctest::Approx(7.5));
+  }
+
+  TEST_CASE("--to-strain: the row of the run cut at T, as if it had stopped there") {
+    TempDir d;
+    Synth s;  // strain 0, 0.01, ..., 14.99
+    // The run, and the same run written only up to strain 6 (601 samples): what a run stopped at
+    // 6 would give.
+    const std::string full = synth_tsv(s);
+    write_file(d.file("a.tsv"), full);
+    std::string cut;
+    {
+      std::istringstream in(full);
+      std::string line;
+      std::size_t data = 0;
+      while (std::getline(in, line)) {
+        const bool header_or_prov = line.empty() || line[0] == '#' || line.rfind("time\t", 0) == 0;
+        if (!header_or_prov && data++ > 600) continue;
+        cut += line + "\n";
+      }
+    }
+    write_file(d.file("cut.tsv"), cut);
+    const auto a = run(tool("steady-extract") + " --to-strain 6 " + q(d.file("a.tsv")));
+    const auto b = run(tool("steady-extract") + " " + q(d.file("cut.tsv")));
+    const auto whole = run(tool("steady-extract") + " " + q(d.file("a.tsv")));
+    REQUIRE(a.status == 0);
+    REQUIRE(b.status == 0);
+    REQUIRE(whole.status == 0);
+    CHECK(a.out.find("# to_strain: 6\n") != std::string::npos);
+    const auto ta = parse(a.out), tb = parse(b.out), tw = parse(whole.out);
+    // Every analysed number equals the stopped run's (the cut is exact), and differs from the
+    // whole run's (a cut that did nothing would pass the first check).
+    for (const char* c : {"phi_s", "phi_s_err", "tau", "mu_eff", "mu_eff_err", "plateau_start", "n_eff", "steady"}) {
+      CAPTURE(c);
+      CHECK(cell(ta, 0, c) == cell(tb, 0, c));
+    }
+    CHECK(cell(ta, 0, "n_eff") < cell(tw, 0, "n_eff"));
+    CHECK(cell(ta, 0, "phi_s_err") != cell(tw, 0, "phi_s_err"));
+    // A cut with too few samples, a non-positive strain, a cut before the plateau start: exit 2.
+    for (const std::string bad : {"--to-strain 0.1", "--to-strain 0", "--to-strain nan", "--from-strain 5 --to-strain 4"}) {
+      CAPTURE(bad);
+      const auto r = run(tool("steady-extract") + " " + bad + " " + q(d.file("a.tsv")));
+      CHECK(r.status == 2);
+      CHECK(r.err.find("--to-strain") != std::string::npos);
+    }
   }
 
   TEST_CASE("a drifting run is kept but marked steady = 0 with a warning") {

@@ -17,6 +17,7 @@
 #include "polyshear/io/atomic_file.h"
 #include "polyshear/io/tsv.h"
 #include "polyshear/scene/le_box.h"
+#include "polyshear/scene/resume.h"
 #include "polyshear/scene/shear_cell.h"
 #include "tool_main.h"
 
@@ -296,6 +297,17 @@ int main(int argc, char** argv) {
       };
       if (scene_le) resumed(*le);
       else resumed(*cell);
+      if (!scene_le) {
+        cfg.steps = steps;
+        const auto ignored = scene::ignored_on_resume(cfg, cell->config(),
+                                                      [&](const std::string &f) { return app.count(f) > 0; });
+        if (!ignored.empty()) {
+          std::string list;
+          for (const auto &f : ignored) list += (list.empty() ? "" : ", ") + f;
+          warn({list + ": ignored with --resume, the checkpoint's values differ and are kept (only --strain and, "
+                       "at the start of the shear, --dt-frac may change; docs/shear-sim.md)"});
+        }
+      }
     } else if (scene_le) {
       for (const char* f : {"--kappa", "--lx", "--ly", "--tooth-length", "--tooth-height",
                             "--tooth-apex", "--margin", "--servo-tau", "--no-slip-compensation"})

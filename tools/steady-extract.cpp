@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
       "Inputs: run.h5 files (from shear-sim) or series TSV (shear-sim --tsv; '-' = stdin): 'time' and\n"
       "'strain' are required, every other series is a quantity. The plateau start is common to all\n"
       "quantities: the latest of the Chodera (2016) starts (maximum of N_eff = (N - t0)/g) of the\n"
-      "primary quantities, or --from-strain S. For every quantity: plateau mean and its standard\n"
+      "primary quantities, or --from-strain S; --to-strain T uses the run up to strain T only, as\n"
+      "if it had stopped there (to measure what a shorter run gives). For every quantity: plateau mean and its standard\n"
       "error corrected for autocorrelation (statistical inefficiency, cross-checked by block\n"
       "averaging), as 'name name_err'; also I_ca, I_cw (imposed rate, plateau sigma_n), eta_eff =\n"
       "tau/rate, plateau_start (strain), n_eff, steady. A plateau that drifts (|slope| > --drift-z\n"
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   tools::add_version_flag(app);
   std::vector<std::string> inputs;
   double from_strain = std::nan("");
+  double to_strain = std::nan("");
   std::string primary = "phi_s,tau,sigma_n";
   series::PlateauOptions opt;
   bool no_header = false;
@@ -42,6 +44,9 @@ int main(int argc, char** argv) {
       ->required();
   auto* fs = app.add_option("--from-strain", from_strain,
                             "start the plateau at the first sample with strain >= S (default: automatic)");
+  auto* ts = app.add_option("--to-strain", to_strain,
+                            "use only the samples with strain <= T, as if the run had stopped at T "
+                            "(default: the whole run)");
   app.add_option("--primary", primary,
                  "comma-separated quantities that decide the automatic start and steadiness "
                  "(default phi_s,tau,sigma_n; those absent are ignored, none present = all)")
@@ -59,6 +64,14 @@ int main(int argc, char** argv) {
       if (!std::isfinite(from_strain))
         throw UsageError("--from-strain must be a finite strain, got " + io::format_number(from_strain));
       opt.from_strain = from_strain;
+    }
+    if (ts->count()) {
+      if (!(std::isfinite(to_strain) && to_strain > 0))
+        throw UsageError("--to-strain must be a finite strain > 0, got " + io::format_number(to_strain));
+      if (fs->count() && !(to_strain > from_strain))
+        throw UsageError("--to-strain " + io::format_number(to_strain) + " must be larger than --from-strain " +
+                         io::format_number(from_strain));
+      opt.to_strain = to_strain;
     }
     if (!(opt.drift_z > 0 && opt.drift_z <= 1e3))
       throw UsageError("--drift-z = " + io::format_number(opt.drift_z) + " is outside (0, 1e3]");
@@ -87,6 +100,7 @@ int main(int argc, char** argv) {
     io::Provenance prov{"steady-extract", io::quote_command_line(argc, argv), {}};
     prov.extra.emplace_back("plateau", fs->count() ? "from strain " + io::format_number(from_strain)
                                                     : "automatic (Chodera 2016), primary " + primary);
+    if (ts->count()) prov.extra.emplace_back("to_strain", io::format_number(to_strain));
     prov.extra.emplace_back("drift_z", io::format_number(opt.drift_z));
     prov.extra.emplace_back("min_n_eff", io::format_number(opt.min_n_eff));
     io::Output output(out);

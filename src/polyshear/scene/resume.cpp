@@ -5,6 +5,7 @@
 
 #include "polyshear/core/errors.h"
 #include "polyshear/io/tsv.h"
+#include "polyshear/scene/shear_cell.h"
 
 namespace polyshear::scene {
 
@@ -41,6 +42,29 @@ void note_resume_change(rw::RunWriter &w, const std::string &flags) {
     if (a.name == "resume_changes" && a.is_string)
       text = a.text + " ";
   w.set_attribute("resume_changes", text + flags);
+}
+
+std::vector<std::string> ignored_on_resume(const ShearCellConfig &asked, const ShearCellConfig &restored,
+                                           const std::function<bool(const std::string &)> &given) {
+  using C = ShearCellConfig;
+  static const std::pair<const char *, double C::*> numbers[] = {
+      {"--density", &C::density},         {"--en", &C::en},
+      {"--kt-ratio", &C::kt_ratio},       {"--mu", &C::mu},
+      {"--kn", &C::kn},                   {"--kappa", &C::kappa},
+      {"--pressure", &C::pressure},       {"--rate", &C::rate},
+      {"--lx", &C::lx},                   {"--ly", &C::ly},
+      {"--tooth-length", &C::tooth_length}, {"--tooth-height", &C::tooth_height},
+      {"--tooth-apex", &C::tooth_apex},   {"--output-every", &C::output_every},
+      {"--margin", &C::margin},           {"--skin", &C::skin},
+      {"--servo-tau", &C::servo_tau},     {"--phi-init", &C::phi_init}};
+  std::vector<std::string> out;
+  for (const auto &[flag, member] : numbers)
+    if (given(flag) && !(asked.*member == restored.*member)) out.emplace_back(flag);
+  if (given("--steps") && asked.steps != restored.steps) out.emplace_back("--steps");
+  if (given("--seed") && asked.seed != restored.seed) out.emplace_back("--seed");
+  if (given("--run-id") && asked.run_id != restored.run_id) out.emplace_back("--run-id");
+  if (given("--no-slip-compensation") && restored.slip_compensation) out.emplace_back("--no-slip-compensation");
+  return out;
 }
 
 } // namespace polyshear::scene

@@ -3,11 +3,15 @@
 /// by the scenes (ShearCell, LeBox): a longer --strain, and at the start of the shear a different
 /// --dt-frac. Everything else comes from the checkpoint.
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "polyshear/scene/measure_api.h"
 
 namespace polyshear::scene {
+
+struct ShearCellConfig;
 
 /// Shear steps of `strain` at `dgamma` strain per step: llround(strain/dgamma), at least 1.
 std::int64_t strain_steps(double strain, double dgamma);
@@ -37,5 +41,14 @@ void check_dt_change(bool at_shear_start, bool compacting, double strain_done);
 
 /// Records a change made on --resume in the run's attribute "resume_changes" (flags, appended).
 void note_resume_change(rw::RunWriter &w, const std::string &flags);
+
+/// The flags of a `--resume` command line (`given(flag)`: the flag was on it) whose value in
+/// `asked` differs from the checkpoint's `restored` configuration: flags that set the model, the
+/// cell or the output (--mu, --en, --kappa, --lx, --output-every, --seed, ...; not --strain and
+/// --dt-frac, which a resume may change, nor --diameters). They are ignored, the checkpoint's
+/// values being used; shear-sim warns about each. Equal values (a script repeating its whole
+/// command line) are not listed.
+std::vector<std::string> ignored_on_resume(const ShearCellConfig &asked, const ShearCellConfig &restored,
+                                           const std::function<bool(const std::string &)> &given);
 
 } // namespace polyshear::scene

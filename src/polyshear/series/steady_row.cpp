@@ -32,9 +32,28 @@ std::string exact_integer_or_number(double x) {
 
 }  // namespace
 
+io::RunSeries cut_to_strain(io::RunSeries run, double to_strain) {
+  const auto* strain = run.find("strain");
+  if (!strain) throw UsageError(run.source + ": no 'strain' series");
+  const double cut = to_strain + 1e-9 * std::max(1.0, std::fabs(to_strain));
+  std::size_t n = 0;
+  while (n < strain->size() && (*strain)[n] <= cut) ++n;
+  for (auto& v : run.values) v.resize(std::min(n, v.size()));
+  if (run.line_of_sample.size() > n) run.line_of_sample.resize(n);
+  return run;
+}
+
 SteadyRow extract_steady(io::RunSeries run, const PlateauOptions& opt) {
   SteadyRow row;
   row.run = run.string("run_id").empty() ? run.source : run.string("run_id");
+  if (!std::isnan(opt.to_strain)) {
+    run = cut_to_strain(std::move(run), opt.to_strain);
+    const std::size_t kept = run.find("strain")->size();
+    if (kept < opt.min_samples)
+      throw UsageError(run.source + ": --to-strain " + io::format_number(opt.to_strain) + " leaves " +
+                       std::to_string(kept) + " samples, at least " + std::to_string(opt.min_samples) +
+                       " are needed");
+  }
   const auto* strain = run.find("strain");
   if (!strain) throw UsageError(run.source + ": no 'strain' series");
 

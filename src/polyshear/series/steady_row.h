@@ -24,7 +24,12 @@ struct SteadyRow {
   std::vector<std::string> warnings;  ///< analysis warnings plus missing-attribute notes
 };
 
-/// Analyses a run: quantities are every series except time and strain; eta_eff = tau/rate is added
+/// The run as if it had stopped at strain `to_strain`: every series keeps its samples up to the
+/// first one with strain > to_strain (1 + 1e-9 relative tolerance). Throws UsageError without a
+/// strain series.
+io::RunSeries cut_to_strain(io::RunSeries run, double to_strain);
+
+/// Analyses a run (cut first at opt.to_strain when it is set): quantities are every series except time and strain; eta_eff = tau/rate is added
 /// when tau and a finite non-zero rate exist (and the run has no eta_eff series of its own);
 /// mu_eff = tau/sigma_n is added when the run has tau and sigma_n but no mu_eff. I_ca = rate d_mean
 /// sqrt(density / sigma_n) and I_cw = rate d_aw sqrt(density / sigma_n) with sigma_n the plateau mean;
