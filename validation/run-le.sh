@@ -10,6 +10,7 @@
 #   cell8-base, cell8-teeth2d, cell8-noslip   the 8 d x 8 d cell (900 grains) at I = 0.03: default,
 #                    teeth 2 d long and high, without slip compensation; teeth 2 d at I = 0.1 (strain 4)
 #   cell8-strain8, cellpoly, lepoly   the mechanism: mono cell to strain 8; 10 % polydisperse cell and box
+# (OTHERS=0: only the le-phi and lep cases.)
 # and writes OUT_DIR/summary-le.tsv: means over strain 4-8 (cell: second half), mu = ratio of
 # the mean contact stresses -sigma_xz/sigma_zz (as LAMMPS; the cell: of its bulk slab), its
 # standard error from 4 blocks,
@@ -30,6 +31,8 @@ run() {  # run NAME ARGS...
 LE="--scene le --kn 2e4 --mu 0.3 --en 0.5 --strain 8 --output-every 0.05"
 for c in $LE_CASES; do run "le-phi${c%%:*}" $LE --diameters "$(gen 1000)" --phi "${c%%:*}" --rate "${c##*:}"; done
 for c in $LEP_CASES; do run "lep-I${c%%:*}" $LE --diameters "$(gen 1000)" --phi 0.59 --pressure 1000 --rate "${c##*:}"; done
+# OTHERS=0 runs only the LE_CASES and LEP_CASES (e.g. more inertial numbers in another OUT_DIR).
+if [[ ${OTHERS:-1} != 0 ]]; then
 run le540-phi0.5925 $LE --diameters "$(gen 540)" --phi 0.5925 --rate 0.47
 run cell12-I0.03 --diameters "$(gen 2025)" --pressure 1000 --rate 0.9486832981 --mu 0.3 --en 0.5 --kappa 1e3 \
   --strain 3 --output-every 0.02 --lx 0.24 --ly 0.24
@@ -45,6 +48,7 @@ run cell8-strain8 --diameters "$(gen 900)" ${C8/--strain 3/--strain 8}
 pgen() { local f="$OUT/diam-poly-$1.tsv"; [ -s "$f" ] || "$BIN/gsd-gen" --dist D1 --eta 1 --dmin 0.018 --dmax 0.022 -n "$1" --seed 1 -o "$f"; echo "$f"; }
 run cellpoly --diameters "$(pgen 900)" ${C8/--strain 3/--strain 8}
 run lepoly $LE --diameters "$(pgen 1000)" --phi 0.59 --pressure 1000 --rate 0.9486832981
+fi
 printf 'case\tI\tmu\tmu_err\tphi\tp_zz\trows\n' >"$OUT/summary-le.tsv"
 for f in "$OUT"/le-*.tsv "$OUT"/lep-*.tsv "$OUT"/le540-*.tsv "$OUT"/lepoly.tsv "$OUT"/cell12-*.tsv "$OUT"/cell8-*.tsv "$OUT"/cellpoly.tsv; do
   [ -s "$f" ] || continue
