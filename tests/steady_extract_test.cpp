@@ -253,6 +253,12 @@ TEST_SUITE("cli/steady-extract") {
       CHECK(cell(ta, 0, c) == cell(tb, 0, c));
     }
     CHECK(cell(ta, 0, "n_eff") < cell(tw, 0, "n_eff"));
+    // Within half a sample spacing (0.005) of a row, the row is in: 5.997 cuts as 6 does (rows
+    // sit on steps, a fraction of a step off the nominal strain); 5.994 leaves the strain-6 row out.
+    const auto near = parse(run(tool("steady-extract") + " --to-strain 5.997 " + q(d.file("a.tsv"))).out);
+    const auto below = parse(run(tool("steady-extract") + " --to-strain 5.994 " + q(d.file("a.tsv"))).out);
+    CHECK(cell(near, 0, "phi_s") == cell(ta, 0, "phi_s"));
+    CHECK(cell(below, 0, "phi_s") != cell(ta, 0, "phi_s"));
     CHECK(cell(ta, 0, "phi_s_err") != cell(tw, 0, "phi_s_err"));
     // A cut with too few samples, a non-positive strain, a cut before the plateau start: exit 2.
     for (const std::string bad : {"--to-strain 0.1", "--to-strain 0", "--to-strain nan", "--from-strain 5 --to-strain 4"}) {

@@ -18,8 +18,8 @@ struct PlateauOptions {
   std::vector<std::string> primary = {"phi_s", "tau", "sigma_n"};
   /// Start at the first sample with strain >= from_strain instead of detecting it (NaN = automatic).
   double from_strain = std::numeric_limits<double>::quiet_NaN();
-  /// Use only the samples with strain <= to_strain (relative tolerance 1e-9: output strains are
-  /// sums of steps), as if the run had stopped there (NaN = the whole run). Applied by
+  /// Use only the samples with strain <= to_strain (within half the mean sample spacing: output
+  /// rows sit on steps), as if the run had stopped there (NaN = the whole run). Applied by
   /// extract_steady before everything else, so every rule (half-run, n_eff) sees the cut series.
   double to_strain = std::numeric_limits<double>::quiet_NaN();
   /// A primary quantity drifts when |slope / slope_err| over the plateau exceeds this.

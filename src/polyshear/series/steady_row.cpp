@@ -35,7 +35,12 @@ std::string exact_integer_or_number(double x) {
 io::RunSeries cut_to_strain(io::RunSeries run, double to_strain) {
   const auto* strain = run.find("strain");
   if (!strain) throw UsageError(run.source + ": no 'strain' series");
-  const double cut = to_strain + 1e-9 * std::max(1.0, std::fabs(to_strain));
+  // Output rows sit on steps, not on exact strains: a run stopped at T ends at a row within a step
+  // of T, and a longer run has its rows up to half an output interval away from T. So a sample
+  // belongs to the cut when it lies below T + half the mean sample spacing.
+  const std::size_t m = strain->size();
+  const double spacing = m > 1 ? ((*strain)[m - 1] - (*strain)[0]) / static_cast<double>(m - 1) : 0.0;
+  const double cut = to_strain + 0.5 * std::max(spacing, 0.0);
   std::size_t n = 0;
   while (n < strain->size() && (*strain)[n] <= cut) ++n;
   for (auto& v : run.values) v.resize(std::min(n, v.size()));

@@ -25,8 +25,9 @@ struct SteadyRow {
 };
 
 /// The run as if it had stopped at strain `to_strain`: every series keeps its samples up to the
-/// first one with strain > to_strain (1 + 1e-9 relative tolerance). Throws UsageError without a
-/// strain series.
+/// first one with strain > to_strain + half the mean sample spacing (output rows sit on steps: a
+/// run's last row lies a fraction of a step beyond its --strain, a longer run's rows up to half an
+/// output interval from it). Throws UsageError without a strain series.
 io::RunSeries cut_to_strain(io::RunSeries run, double to_strain);
 
 /// Analyses a run (cut first at opt.to_strain when it is set): quantities are every series except time and strain; eta_eff = tau/rate is added
