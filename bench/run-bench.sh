@@ -27,9 +27,14 @@
 #   PREP       1: compact missing packings (minutes per packing: about 2 CPU minutes for 5000
 #              poly grains, 4x that for 20000); 0: skip rows without one     [1]
 #   LE_COMPRESS, LE_SHEAR  poly-le/mono-le preparation: compression steps [20000] and shear
-#              steps before the checkpoint [50000 poly, 20000 mono] (e.g. a cheaper dense size
-#              scan: LE_COMPRESS=8000 LE_SHEAR=1000 NS="5000 20000 100000" in its own WORKDIR;
-#              4000 compression steps overlap too much at phi 0.658)
+#              steps before the checkpoint [50000 poly, 20000 mono]
+#   LE_STAGES  poly-le/mono-le preparation: shear-sim --compress-stages (0: one linear ramp, the
+#              packings of the tables before the seventh session; N: the LAMMPS anchor's staged,
+#              quasi-static compression in N steps of solid fraction with holds) [0]. The dense
+#              size scan needs it: the linear ramp in 20000 steps ends at phi 0.658 with
+#              sigma_zz ~ 190 kPa (10x the sheared state) and at 1e5 grains its largest overlap
+#              reaches 0.5 of the smaller radius (docs/performance.md, seventh session); e.g.
+#              LE_COMPRESS=30000 LE_STAGES=6 LE_SHEAR=1000 NS="5000 20000 100000" in its own WORKDIR
 #   SCAN       particle numbers of the size scan (compaction phase, see below) [""]
 #   AUTOGROUP_NICE  if set, written to /proc/self/autogroup first (Linux with
 #              sched_autogroup_enabled: nice values count only inside one session's autogroup,
@@ -145,6 +150,8 @@ for wl in $WORKLOADS; do
   IFS='|' read -r gen rate mu lephi leshear <<<"$(gen_args "$wl")"
   base=$(base_of "$wl")
   lecomp=${LE_COMPRESS:-20000}
+  lestages=""
+  [ "${LE_STAGES:-0}" != 0 ] && lestages="--compress-stages $LE_STAGES"
   leshear=${LE_SHEAR:-$leshear}
   for n in $NS; do
     [ "$wl" = poly-mu0 ] && [ "$n" != 5000 ] && continue  # one size shows the law's cost
@@ -159,7 +166,7 @@ for wl in $WORKLOADS; do
         # Lees-Edwards cube: compressed to lephi in lecomp steps, sheared for leshear steps, then
         # stopped (--stop-after-steps writes the checkpoint); the timed runs do the last $steps.
         "$BIN/shear-sim" --scene le --diameters "$WORK/$tag.d.tsv" --density 2500 --kn 5e5 --en 0.5 --mu "$mu" \
-          --dt-frac 0.069 --phi "$lephi" --rate "$rate" --compress-steps "$lecomp" --steps $((leshear + steps)) \
+          --dt-frac 0.069 --phi "$lephi" --rate "$rate" --compress-steps "$lecomp" $lestages --steps $((leshear + steps)) \
           --seed 1 --quiet --checkpoint "$WORK/$tag.ckpt" --stop-after-steps $((lecomp + leshear)) \
           2>"$WORK/$tag.prep.err" >/dev/null || true
         [ -s "$WORK/$tag.ckpt" ] || { echo "run-bench: $tag: preparation failed (see $WORK/$tag.prep.err)" >&2; continue; }

@@ -185,6 +185,31 @@ TEST_SUITE("unit/le") {
     }
   }
 
+  TEST_CASE("LE compression schedule: linear by default; staged = fast ramp, then ramps and holds to phi") {
+    const double l0 = 1.3, l1 = 1.0, phi = 0.658, phi0 = phi * std::pow(l1 / l0, 3.0);
+    const auto frac = [&](double L) { return phi * std::pow(l1 / L, 3.0); };
+    // stages 0: the former expression, bitwise (default runs are unchanged)
+    for (double s : {1e-4, 0.25, 0.5, 0.999}) CHECK(scene::compression_side(s, l0, l1, phi, 0) == l0 + (l1 - l0) * s);
+    for (int n : {0, 1, 6}) CHECK(scene::compression_side(1.0, l0, l1, phi, n) == l1);
+    const int n = 6;
+    const double f_fast = phi0 + scene::kCompressFastShare * (phi - phi0);
+    CHECK(frac(scene::compression_side(scene::kCompressFastTime, l0, l1, phi, n)) == doctest::Approx(f_fast).epsilon(1e-12));
+    // non-increasing, and flat over the second half of every cycle (the holds) at the cycle's target
+    double prev = l0, held = 0;
+    const int m = 20000;
+    for (int q = 1; q <= m; ++q) {
+      const double s = double(q) / m, L = scene::compression_side(s, l0, l1, phi, n);
+      CHECK(L <= prev);
+      if (L == prev) held += 1.0 / m;
+      prev = L;
+    }
+    CHECK(held == doctest::Approx(0.5 * (1 - scene::kCompressFastTime)).epsilon(1e-3));
+    for (int k = 0; k < n; ++k) {  // the middle of hold k: the fraction of k + 1 equal increments
+      const double s = scene::kCompressFastTime + (1 - scene::kCompressFastTime) * (k + 0.75) / n;
+      CHECK(frac(scene::compression_side(s, l0, l1, phi, n)) == doctest::Approx(f_fast + (phi - f_fast) * (k + 1) / n).epsilon(1e-12));
+    }
+  }
+
   TEST_CASE("a grain crossing the Lees-Edwards boundary keeps its velocity relative to the affine profile") {
     const double rate = 3.0, L = 0.2;
     for (int dir : {+1, -1}) {
@@ -285,6 +310,26 @@ TEST_SUITE("cli/shear-sim-le") {
     CHECK(data_lines(d.out) == data_lines(a.out));
   }
 
+  TEST_CASE("LE: a staged compression resumed mid-compression equals the uninterrupted run") {
+    test::TempDir t;
+    REQUIRE(test::run(gen + " --dist mono --diameter 0.02 -n 600 --seed 1 -o " + t.file("d.tsv")).status == 0);
+    const std::string base = sim + " --scene le --diameters " + t.file("d.tsv") +
+                             " --kn 2e4 --phi 0.58 --rate 4 --steps 200 --output-every 0.0005 --compress-steps 800 --quiet --tsv";
+    const auto lin = test::run(base);
+    const auto a = test::run(base + " --compress-stages 3");
+    REQUIRE(lin.status == 0);
+    REQUIRE(a.status == 0);
+    CHECK(a.out.find("# compression_stages: 3") != std::string::npos);
+    CHECK(lin.out.find("compression_stages") == std::string::npos);  // default runs: unchanged attributes
+    CHECK(data_lines(a.out) != data_lines(lin.out));                  // another compression path
+    // interrupted in the third cycle's hold: the schedule comes back from the checkpoint
+    const auto c = test::run(base + " --compress-stages 3 --checkpoint " + t.file("c.ckpt") + " --stop-after-steps 700");
+    CHECK(c.status == 143);
+    const auto d = test::run(sim + " --resume " + t.file("c.ckpt") + " --quiet --tsv");
+    REQUIRE(d.status == 0);
+    CHECK(data_lines(d.out) == data_lines(a.out));
+  }
+
   TEST_CASE("LE: --resume --strain extends a finished run to the rows of the longer run") {
     test::TempDir t;
     REQUIRE(test::run(gen + " --dist mono --diameter 0.02 -n 600 --seed 1 -o " + t.file("d.tsv")).status == 0);
@@ -359,6 +404,8 @@ TEST_SUITE("cli/shear-sim-le") {
         {" --scene le" + ok + " --phi 0.58 --lx 0.2", "--lx"},
         {" --scene le --diameters " + t.file("d.tsv") + " --rate 1 --strain 1 --phi 0.58", "--kn"},
         {" --scene le" + ok + " --phi 0.58 --compress-steps 0", "--compress-steps"},
+        {" --scene le" + ok + " --phi 0.58 --compress-stages -1", "--compress-stages"},
+        {ok + " --pressure 100 --compress-stages 2", "--compress-stages"},
         {" --scene le" + ok + " --phi 0.58 --rate 1e5", "--rate"},
         {" --scene box" + ok + " --phi 0.58", "--scene"},
         {ok + " --pressure 100 --phi 0.58", "--phi"},

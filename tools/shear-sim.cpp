@@ -224,6 +224,12 @@ int main(int argc, char** argv) {
   app.add_option("--compress-steps", compress_steps,
                  "--scene le only: time steps of the isotropic compression to --phi, [1, 1e9]")
       ->capture_default_str();
+  int compress_stages = 0;
+  app.add_option("--compress-stages", compress_stages,
+                 "--scene le only: 0 = one linear compression ramp; N in [1, 1000] = the LAMMPS anchor's "
+                 "quasi-static way: a fast ramp to 70 % of the way in solid fraction in the first 20 % of "
+                 "--compress-steps, then N equal steps of solid fraction, each half ramp, half hold")
+      ->capture_default_str();
   app.add_option("--lx", cfg.lx, "box length in the flow direction x (m); default 5 d_max");
   app.add_option("--ly", cfg.ly, "box length in the vorticity direction y (m); default 5 d_max");
   app.add_option("--tooth-length", cfg.tooth_length, "tooth length (m), rounded so lx holds whole teeth; default d_max");
@@ -312,12 +318,13 @@ int main(int argc, char** argv) {
       c.dt_frac = cfg.dt_frac, c.phi = phi, c.rate = cfg.rate, c.strain = cfg.strain, c.steps = steps;
       c.output_every = cfg.output_every, c.seed = cfg.seed, c.skin = cfg.skin, c.phi_init = cfg.phi_init;
       c.compress_steps = compress_steps;
+      c.compress_stages = compress_stages;
       c.command = io::quote_command_line(argc, argv);
       c.run_id = !cfg.run_id.empty() ? cfg.run_id : output.empty() ? "shear-sim" : output;
       le = std::make_unique<scene::LeBox>(c);
       warn(scene::warnings(c));
     } else {
-      for (const char* f : {"--phi", "--compress-steps"})
+      for (const char* f : {"--phi", "--compress-steps", "--compress-stages"})
         if (app.count(f) > 0) throw UsageError(std::string(f) + ": only with --scene le (the cell imposes --pressure)");
       if (diameters.empty()) throw UsageError("--diameters: required (a gsd-gen table, or '-' for stdin)");
       cfg.steps = steps;

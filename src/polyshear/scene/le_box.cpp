@@ -71,6 +71,8 @@ void validate(const LeBoxConfig& c) {
                 num(c.pressure));
   require(c.compress_steps >= 1 && c.compress_steps <= 1000000000LL,
           "--compress-steps: must be in [1, 1e9], got " + std::to_string(c.compress_steps));
+  require(c.compress_stages >= 0 && c.compress_stages <= 1000,
+          "--compress-stages: must be in [0, 1000], got " + std::to_string(c.compress_stages));
   // The contact model, time step, skin, strain/steps and the collision-overlap bound exactly as
   // for the cell: a cell configuration with the same values and a nominal pressure at kappa = 1e3
   // (the cell's pressure only sets kappa; the collision bound depends on rate and kn alone).
@@ -81,6 +83,23 @@ void validate(const LeBoxConfig& c) {
   const double l = side_at(c.diameters, c.phi), lmin = 2 * (*mx + skin);
   require(l >= lmin, "--diameters, --phi: the cube side (sum V_p / phi)^(1/3) = " + num(l) +
                          " m is below 2 (d_max + skin) = " + num(lmin) + " m; use more grains");
+}
+
+double compression_side(double s, double l0, double l1, double phi, int stages) {
+  if (s >= 1) return l1;
+  if (stages <= 0) return l0 + (l1 - l0) * s;
+  // Side at solid fraction f: l1 (phi / f)^(1/3); the placement's fraction from l0.
+  const double phi0 = phi * std::pow(l1 / l0, 3.0);
+  auto side = [&](double f) { return l1 * std::cbrt(phi / f); };
+  const double f_fast = phi0 + kCompressFastShare * (phi - phi0);
+  const double l_fast = side(f_fast);
+  if (s < kCompressFastTime) return l0 + (l_fast - l0) * (s / kCompressFastTime);
+  const double u = (s - kCompressFastTime) / (1 - kCompressFastTime) * stages;  // cycles done
+  const int k = std::min(stages - 1, static_cast<int>(u));
+  const double v = u - k;  // progress within cycle k: ramp on [0, 1/2), hold on [1/2, 1)
+  const double la = side(f_fast + (phi - f_fast) * k / stages);
+  const double lb = k + 1 == stages ? l1 : side(f_fast + (phi - f_fast) * (k + 1) / stages);
+  return v < 0.5 ? la + (lb - la) * (2 * v) : lb;
 }
 
 // ---- observables ------------------------------------------------------------------------------
@@ -164,6 +183,8 @@ LeBox::LeBox(LeBoxConfig cfg) : cfg_(std::move(cfg)) {
       {"contact_time_min", tc_min_}, {"skin", sys_.skin}, {"output_every", cfg_.output_every},
       {"compression_steps", double(compress_steps_)}, {"compression_drag_rate", drag_rate_}};
   for (const auto& [k, v] : nums) w.set_attribute(k, v);
+  // Only a staged compression names its stages (default runs keep their attributes).
+  if (cfg_.compress_stages > 0) w.set_attribute("compression_stages", double(cfg_.compress_stages));
   w.set_attribute("scene", "le");
   w.set_attribute("measuring_region",
                   "whole triply periodic Lees-Edwards box (constant volume); height = lz; sigma_n = "
@@ -283,7 +304,7 @@ void LeBox::compress_step() {
   // from l0 to l1 over compress_steps_ steps; the image displacement counts as travel for the
   // Verlet list (each image vector k L changes by at most sqrt(3) |dL|).
   const double s = double(sys_.step_count + 1) / double(compress_steps_);
-  const double L = sys_.step_count + 1 >= compress_steps_ ? l1_ : l0_ + (l1_ - l0_) * s;
+  const double L = sys_.step_count + 1 >= compress_steps_ ? l1_ : compression_side(s, l0_, l1_, cfg_.phi, cfg_.compress_stages);
   const double f = L / sys_.box.lx;
   auto& p = sys_.p;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -434,6 +455,9 @@ LeBox LeBox::restore(std::istream& is, bool any_version) {
   for (double* v : d) *v = get<double>(is);
   c.n_bins_ = get<int>(is);
   c.compress_steps_ = g.compress_steps = get<std::int64_t>(is);
+  // The staged schedule is kept as a run attribute (the checkpoint layout is unchanged).
+  for (const auto& a : c.writer_.state().attributes)
+    if (a.name == "compression_stages" && !a.is_string) g.compress_stages = static_cast<int>(a.number);
   c.shear_steps_ = get<std::int64_t>(is);
   c.steps_per_output_ = get<std::int64_t>(is), c.total_shear_steps_ = get<std::int64_t>(is);
   read_checkpoint_footer(is, kMagic);

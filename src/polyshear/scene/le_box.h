@@ -49,10 +49,26 @@ struct LeBoxConfig {
   double skin = kUnset;           ///< neighbour skin (m); default 0.1 d_min
   double phi_init = 0.3;          ///< solid fraction of the random initial placement
   std::int64_t compress_steps = kCompressionSteps;  ///< time steps of the compression, [1, 1e9]
+  /// Compression schedule (compression_side): 0 = one linear ramp of the side from the random
+  /// placement to --phi (the default); N in [1, 1000] = the LAMMPS anchor's quasi-static way
+  /// (its in.prep): a fast ramp to kCompressFastShare of the way in solid fraction, then N equal
+  /// steps in solid fraction, each a ramp over half its time and a hold (drag on) over the other.
+  int compress_stages = 0;
   // Provenance (attributes of run.h5).
   std::string dist = "unknown", run_id, command;
   double eta = kUnset, dmin = kUnset, dmax = kUnset;
 };
+
+/// Staged compression (LeBoxConfig::compress_stages > 0): the fast ramp ends at solid fraction
+/// phi_init + kCompressFastShare (phi - phi_init), after kCompressFastTime of the steps.
+inline constexpr double kCompressFastShare = 0.7;
+inline constexpr double kCompressFastTime = 0.2;
+
+/// Side (m) of the cube at compression progress s in (0, 1] (step / compress_steps) from side l0
+/// (solid fraction phi_init) to l1 (phi): stages = 0: l0 + (l1 - l0) s; stages = N > 0: the
+/// staged schedule of LeBoxConfig::compress_stages (linear in the side within each ramp; the
+/// solid fraction at side L is phi (l1 / L)^3). l1 at s >= 1. Non-increasing in s.
+double compression_side(double s, double l0, double l1, double phi, int stages);
 
 /// Checks every parameter; throws UsageError naming the flag and the valid range. The contact
 /// model, time step and collision-overlap bound are checked as for the cell (scene::validate).
