@@ -198,6 +198,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   // members of a run are contiguous in items, so one loop per run instead of one per cell.
   std::vector<std::pair<int, int>> xr;
   std::vector<std::vector<std::pair<int, int>>> le_xr;
+  std::vector<const std::vector<std::pair<int, int>>*> layer_xr;  // the x runs of each z layer
   auto runs = [](const std::vector<int>& v, std::vector<std::pair<int, int>>& r) {
     r.clear();
     for (std::size_t u = 0; u < v.size();) {
@@ -212,11 +213,15 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
     for (int L = 0; L <= level[i]; ++L) {
       const Level& g = lv[static_cast<std::size_t>(L)];
       if (g.items.empty()) continue;
-      const double R = ri + g.r_max + skin;
-      auto range = [](double c, double R, double w, int nc, bool periodic, std::vector<int>& v) {
+      // The cells covering [c - R, c + R] in each direction, with R enlarged by a relative 1e-9 so
+      // that the cell index by a multiplication with 1/w (not a division) covers at least the
+      // same cells: a superset of cells gives the same list (every candidate meets the exact
+      // cut-off test below).
+      const double R = (ri + g.r_max + skin) * (1 + 1e-9);
+      auto range = [R](double c, double iw, int nc, bool periodic, std::vector<int>& v) {
         v.clear();
-        const int a = static_cast<int>(std::floor((c - R) / w));
-        const int b = static_cast<int>(std::floor((c + R) / w));
+        const int a = static_cast<int>(std::floor((c - R) * iw));
+        const int b = static_cast<int>(std::floor((c + R) * iw));
         if (periodic) {
           if (b - a + 1 >= nc) {
             for (int q = 0; q < nc; ++q) v.push_back(q);
@@ -231,31 +236,36 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
           for (int q = std::max(a, 0); q <= std::min(b, nc - 1); ++q) v.push_back(q);
         }
       };
-      range(xi, R, g.wx, g.nx, true, xs);
+      const double iwx = 1.0 / g.wx, iwy = 1.0 / g.wy, iwz = 1.0 / g.wz;
+      range(xi, iwx, g.nx, true, xs);
       runs(xs, xr);
-      range(yi, R, g.wy, g.ny, true, ys);
-      range(zi - g.z0, R, g.wz, g.nz, box.periodic_z, zs);
+      range(yi, iwy, g.ny, true, ys);
+      range(zi - g.z0, iwz, g.nz, box.periodic_z, zs);
+      layer_xr.assign(zs.size(), &xr);
       if (le) {
         // Lees-Edwards: z layer q (unwrapped) lies in the image k = floor(q / nz), shifted in x
         // by k le_offset, so its x cells cover xi - k le_offset (all x cells when the z range
-        // covers every layer). Each cell is still visited once.
-        const int a = static_cast<int>(std::floor((zi - g.z0 - R) / g.wz));
-        const bool all_z = static_cast<int>(std::floor((zi - g.z0 + R) / g.wz)) - a + 1 >= g.nz;
+        // covers every layer; the plain x cells for k = 0). Each cell is still visited once.
+        const int a = static_cast<int>(std::floor((zi - g.z0 - R) * iwz));  // as in range()
+        const bool all_z = static_cast<int>(std::floor((zi - g.z0 + R) * iwz)) - a + 1 >= g.nz;
         le_xs.resize(zs.size());
         le_xr.resize(zs.size());
         for (std::size_t q = 0; q < zs.size(); ++q) {
           if (all_z) {
-            range(0.0, box.lx, g.wx, g.nx, true, le_xs[q]);
+            le_xs[q].clear();
+            for (int c = 0; c < g.nx; ++c) le_xs[q].push_back(c);
           } else {
             const int k = (a + static_cast<int>(q) - zs[q]) / g.nz;  // exact: q + a = zs[q] + k nz
-            range(xi - k * box.le_offset, R, g.wx, g.nx, true, le_xs[q]);
+            if (k == 0) continue;  // the plain x cells
+            range(xi - k * box.le_offset, iwx, g.nx, true, le_xs[q]);
           }
           runs(le_xs[q], le_xr[q]);
+          layer_xr[q] = &le_xr[q];
         }
       }
       for (std::size_t qz = 0; qz < zs.size(); ++qz)
         for (int cy : ys)
-          for (const auto& [cx0, cx1] : le ? le_xr[qz] : xr) {
+          for (const auto& [cx0, cx1] : *layer_xr[qz]) {
             const int cz = zs[qz];
             const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx;
             for (int q = g.cell_start[c + static_cast<std::size_t>(cx0)], q_end = g.cell_start[c + static_cast<std::size_t>(cx1) + 1]; q < q_end; ++q) {
