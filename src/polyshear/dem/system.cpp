@@ -486,11 +486,34 @@ void System::update_blocks(int nt) {
   }
   auto F = [&](std::size_t c) { return static_cast<double>(pairs_.start[c]) + 0.5 * static_cast<double>(c); };
   auto cost = [&](std::size_t a, std::size_t e) { return F(e) - F(a) + X[a / kChunk]; };
+  // Shares of the modelled cost: equal at first; then, at every rebuild, each block's share scaled
+  // by (mean busy time / its busy time)^(1/2) since the last split (damped; ratio clamped to
+  // [0.8, 1.25] per rebuild), so that a model that under-counts one block's work (its contacts,
+  // its grains) is corrected by the measured time. Any split into whole chunks gives the same
+  // bits (pair_block), so the results stay independent of the timing.
+  if (blk_share_.size() != nb) blk_share_.assign(nb, 1.0 / static_cast<double>(nb));
+  else if (nb > 1 && slots_.size() == nb) {
+    double mean = 0;
+    bool all = true;
+    for (const ThreadSlot& s : slots_) mean += s.busy / static_cast<double>(nb), all = all && s.busy > 0;
+    if (all) {
+      double sum = 0;
+      for (std::size_t b = 0; b < nb; ++b)
+        sum += blk_share_[b] *= std::clamp(std::sqrt(mean / slots_[b].busy), 0.8, 1.25);
+      for (double& v : blk_share_) v = std::clamp(v / sum, 0.25 / static_cast<double>(nb), 4.0 / static_cast<double>(nb));
+      sum = 0;
+      for (double v : blk_share_) sum += v;
+      for (double& v : blk_share_) v /= sum;
+    }
+  }
+  double rest = 1;  // the shares of blocks b .. nb-1
   for (std::size_t b = 1; b < nb; ++b) {
     const std::size_t a = blk_[b - 1];
+    const double mine = blk_share_[b - 1];
+    rest -= mine;
     std::size_t c = a;
     // The first chunk boundary from which this block costs at least its share of the rest.
-    while (c < n && cost(a, c) * static_cast<double>(nb - b) < cost(c, n)) c = std::min(c + kChunk, n);
+    while (c < n && cost(a, c) * rest < cost(c, n) * mine) c = std::min(c + kChunk, n);
     blk_[b] = c;
   }
   // Cross pairs (j beyond the block of row i), numbered q in pair order; the receiving side's
@@ -1020,6 +1043,7 @@ void System::step_impl(const Law& law) {
   // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team.
   auto tail = [&](std::size_t t, std::size_t team) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
+    const auto tb = team > 1 ? Clock::now() : Clock::time_point{};
     for (std::size_t b = t; b < nb2; b += team) pair_block(law, b);
     if (!walls.empty()) {
       sync();
@@ -1051,10 +1075,12 @@ void System::step_impl(const Law& law) {
       }
     }
     slots_[t].bad = my_bad;
+    if (team > 1) slots_[t].busy += seconds(tb, Clock::now());
   };
   run([&](std::size_t t) {
     const std::size_t team = tm ? tm->size() : 1;
     const std::size_t nb = blk_.size() - 1;
+    const auto td = team > 1 ? Clock::now() : Clock::time_point{};
     {
       const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
       const bool pz = box.periodic_z;
@@ -1112,6 +1138,7 @@ void System::step_impl(const Law& law) {
       slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm;
       if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
     }
+    if (team > 1) slots_[t].busy += seconds(td, Clock::now());  // the drift's share of the balance
     sync();
     // The list check, by every thread from the same slots in the same order (the same decision),
     // so that no second barrier is needed: the master's serial part below writes nothing the other

@@ -199,8 +199,12 @@ class System {
     double vm = 0;                // the largest |v|_1 (m/s)
     std::size_t fail = 0;         // first pair with a too large overlap (np: none)
     int bad = 0;                  // a non-finite state or a grain through a wall
+    double busy = 0;              // seconds of work (drift, pair forces, second kick) since update_blocks
   };
   std::vector<std::size_t> blk_;
+  // Threads: every block's share of the modelled cost (update_blocks), corrected at every rebuild
+  // by the measured busy time of the blocks (load balance; the results do not depend on the split).
+  std::vector<double> blk_share_;
   std::vector<std::size_t> xq_start_, xin_start_;
   std::vector<CrossIn> xin_;
   std::vector<CrossOut> xo_;               // per cross pair q
