@@ -1043,6 +1043,8 @@ void System::step_impl(const Law& law) {
   // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team.
   auto tail = [&](std::size_t t, std::size_t team) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
+    // Busy time for the block balance (update_blocks). With walls it includes the waits at the
+    // two barriers around the serial wall loop, which evens the measured times (no correction).
     const auto tb = team > 1 ? Clock::now() : Clock::time_point{};
     for (std::size_t b = t; b < nb2; b += team) pair_block(law, b);
     if (!walls.empty()) {
