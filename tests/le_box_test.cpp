@@ -260,6 +260,14 @@ TEST_SUITE("unit/le") {
 TEST_SUITE("cli/shear-sim-le") {
   const std::string sim = test::tool("shear-sim");
   const std::string gen = test::tool("gsd-gen");
+  // The small LE case of the thread, resume and extension tests: 600 equal 2 cm grains written to
+  // t/d.tsv, and the shear-sim command (--kn 2e4 --phi 0.58 --rate 4, 800 compression steps) with
+  // `flags` (run length, output interval) added.
+  std::string le600(const test::TempDir& t, const std::string& flags) {
+    REQUIRE(test::run(gen + " --dist mono --diameter 0.02 -n 600 --seed 1 -o " + t.file("d.tsv")).status == 0);
+    return sim + " --scene le --diameters " + t.file("d.tsv") + " --kn 2e4 --phi 0.58 --rate 4 " + flags +
+           " --compress-steps 800 --quiet --tsv";
+  }
 
   TEST_CASE("short LE shear run: linear mean vx(z) at the imposed rate, sigma_zz > 0, phi exact") {
     test::TempDir t;
@@ -293,9 +301,7 @@ TEST_SUITE("cli/shear-sim-le") {
 
   TEST_CASE("LE: one and two threads give the same bytes; resume equals an uninterrupted run") {
     test::TempDir t;
-    REQUIRE(test::run(gen + " --dist mono --diameter 0.02 -n 600 --seed 1 -o " + t.file("d.tsv")).status == 0);
-    const std::string base = sim + " --scene le --diameters " + t.file("d.tsv") +
-                             " --kn 2e4 --phi 0.58 --rate 4 --steps 600 --output-every 0.0005 --compress-steps 800 --quiet --tsv";
+    const std::string base = le600(t, "--steps 600 --output-every 0.0005");
     const auto a = test::run(base + " --threads 1");
     const auto b = test::run(base + " --threads 2");
     REQUIRE(a.status == 0);
@@ -312,9 +318,7 @@ TEST_SUITE("cli/shear-sim-le") {
 
   TEST_CASE("LE: a staged compression resumed mid-compression equals the uninterrupted run") {
     test::TempDir t;
-    REQUIRE(test::run(gen + " --dist mono --diameter 0.02 -n 600 --seed 1 -o " + t.file("d.tsv")).status == 0);
-    const std::string base = sim + " --scene le --diameters " + t.file("d.tsv") +
-                             " --kn 2e4 --phi 0.58 --rate 4 --steps 200 --output-every 0.0005 --compress-steps 800 --quiet --tsv";
+    const std::string base = le600(t, "--steps 200 --output-every 0.0005");
     const auto lin = test::run(base);
     const auto a = test::run(base + " --compress-stages 3");
     REQUIRE(lin.status == 0);
@@ -332,9 +336,7 @@ TEST_SUITE("cli/shear-sim-le") {
 
   TEST_CASE("LE: --resume --strain extends a finished run to the rows of the longer run") {
     test::TempDir t;
-    REQUIRE(test::run(gen + " --dist mono --diameter 0.02 -n 600 --seed 1 -o " + t.file("d.tsv")).status == 0);
-    const std::string base = sim + " --scene le --diameters " + t.file("d.tsv") +
-                             " --kn 2e4 --phi 0.58 --rate 4 --output-every 0.004 --compress-steps 800 --quiet --tsv";
+    const std::string base = le600(t, "--output-every 0.004");
     const auto a = test::run(base + " --strain 0.04");
     REQUIRE(a.status == 0);
     const auto b = test::run(base + " --strain 0.02 --checkpoint " + t.file("c.ckpt"));
