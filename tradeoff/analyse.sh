@@ -5,7 +5,7 @@
 #
 #   tradeoff/analyse.sh DESIGN RUNS_DIR [BIN_DIR] > tradeoff.tsv
 #
-# Rows per point: every simulated setting (knob kappa, dt, box, servo; the base run cut at the
+# Rows per point: every simulated setting (knob kappa, dt, box, height, servo; the base run cut at the
 # knob rows' strain is the centre of every knob), and, cut from the base run (A, B: run LONG x the
 # knob strain), the knobs
 #   strain   run length: the series truncated at S (automatic plateau start);
@@ -17,7 +17,7 @@
 # wall seconds are reported as `wall`. Deviations: z_Q = (Q - Q_ref)/sqrt(e^2 + e_ref^2) for
 # independent runs; for cuts of one run (strain, window) the reference contains the cut, and the
 # difference has the variance e^2 - e_ref^2 (nested means), so z_Q = (Q - Q_ref)/sqrt(|e^2 - e_ref^2|).
-# Reference = the most accurate setting: the largest kappa, box, strain, window; the smallest dt
+# Reference = the most accurate setting: the largest kappa, box, height, strain, window; the smallest dt
 # and output interval; servo factor 1 (the default).
 set -euo pipefail
 design=$1 runs=$2 bin=${3:-build/bin}
@@ -66,7 +66,7 @@ for pt in $(awk -F'\t' '/^#/ {next} NR > 1 {print $2}' "$design" | sort -u); do
   # the centre of every knob: the base run cut at the knob rows' strain
   while IFS=$'\t' read -r knob v0; do
     emit "$pt" "$knob" "$v0" "$base" 0 "$fk" cut "$s_knob"
-  done < <(printf 'kappa\t%s\ndt\t%s\nbox\t%s\nservo\t1\n' "$(col "$design" "$base" kappa)" "$(col "$design" "$base" dt_frac)" "$(col "$design" "$base" box_dmax)")
+  done < <(printf 'kappa\t%s\ndt\t%s\nbox\t%s\nheight\t%s\nservo\t1\n' "$(col "$design" "$base" kappa)" "$(col "$design" "$base" dt_frac)" "$(col "$design" "$base" box_dmax)" "$(col "$design" "$base" height_dmax)")
   # simulated settings
   while IFS=$'\t' read -r id knob val; do
     [[ -f $runs/$id.rc ]] || continue
@@ -94,7 +94,7 @@ awk -F'\t' -v OFS='\t' -v q="$Q" '
   BEGIN { nq = split(q, QN, " ") }
   NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; h = $0; for (k = 1; k <= nq; k++) h = h OFS "z_" QN[k]; print h; next }
   { row[NR] = $0; key = $c["point"] SUBSEP $c["knob"]; v = $c["value"] + 0; kn = $c["knob"]
-    better = (kn == "kappa" || kn == "box" || kn == "strain" || kn == "window") ? v : (kn == "servo") ? -(v > 1 ? v : 1 / v) : -v
+    better = (kn == "kappa" || kn == "box" || kn == "height" || kn == "strain" || kn == "window") ? v : (kn == "servo") ? -(v > 1 ? v : 1 / v) : -v
     if (!(key in best) || better > best[key]) { best[key] = better; ref[key] = NR }
     for (k = 1; k <= nq; k++) { val[NR, k] = $c[QN[k]]; err[NR, k] = $c[QN[k] "_err"] }
     K[NR] = key; nest[NR] = $c["nested"] }

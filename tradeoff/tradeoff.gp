@@ -8,9 +8,9 @@
 set datafile separator tab
 set datafile commentschars "#"
 if (!exists("title_extra")) title_extra = ""
-knobs = "kappa dt box servo strain window"
+knobs = "kappa dt box height servo strain window"
 kt(k) = k eq "kappa" ? "stiffness {/Symbol k} (labels)" : k eq "dt" ? "time step dt/t_c (labels)" : \
-        k eq "box" ? "box side / d_{max} (labels)" : k eq "servo" ? "servo time / default (labels)" : \
+        k eq "box" ? "box side / d_{max} (labels)" : k eq "height" ? "gap height / d_{max} (labels)" : k eq "servo" ? "servo time / default (labels)" : \
         k eq "strain" ? "run length (strain, labels)" : "averaging window W (strain, labels)"
 qs = "phi_s mu_eff Z_c T_g"
 qt(i) = i == 1 ? "{/Symbol f}_s" : i == 2 ? "{/Symbol m}_{eff}" : i == 3 ? "Z_c" : "T_g"
@@ -23,9 +23,9 @@ sel(k, p, q) = sprintf("< awk -F'\t' 'NR==1{for(i=1;i<=NF;i++)c[$i]=i;next} $c[\
 selr(k, p) = sprintf("< awk -F'\t' 'NR==1{for(i=1;i<=NF;i++)c[$i]=i;next} $c[\"knob\"]==\"%s\" && $c[\"point\"]==\"%s\" && $c[\"z_phi_s\"]==0 {print $c[\"cpu\"] \"\t\" $c[\"value\"]}' %s", k, p, table)
 selo(p, q) = sprintf("< awk -F'\t' 'NR==1{for(i=1;i<=NF;i++)c[$i]=i;next} $c[\"knob\"]==\"output\" && $c[\"point\"]==\"%s\" {if($c[\"value\"]+0<m||m==\"\"){m=$c[\"value\"]+0}; v[NR]=$c[\"value\"]; e[NR]=$c[\"%s_err\"]; if($c[\"value\"]+0==m)e0=$c[\"%s_err\"]} END{for(r in v) print v[r] \"\t\" e[r]/e0}' %s | sort -g", p, q, q, table)
 do for [fmt in "png pdf"] {
-  if (fmt eq "png") { set terminal pngcairo size 1600,900 font "Sans,10" } else { set terminal pdfcairo size 16cm,9cm font "Sans,5" }
+  if (fmt eq "png") { set terminal pngcairo size 1600,1260 font "Sans,10" } else { set terminal pdfcairo size 16cm,12.6cm font "Sans,5" }
   set output out.".".fmt.".tmp"
-  set multiplot layout 2,4 title "Trade-off study: deviation from the most accurate setting against CPU cost".title_extra
+  set multiplot layout 3,3 title "Trade-off study: deviation from the most accurate setting against CPU cost".title_extra
   set grid lc "grey90"
   set logscale xy
   set xrange [1:3000]
@@ -52,7 +52,7 @@ do for [fmt in "png pdf"] {
   # legend panel
   unset logscale; unset grid; unset border; unset tics; unset xlabel; unset ylabel; unset title
   set xrange [0:1]; set yrange [0:1]
-  set key at screen 0.97, 0.46 right top font ",9" box
+  set key at screen 0.97, 0.31 right top font ",9" box
   plot for [i=1:4] NaN w p pt 7 ps 1.5 lc rgb qc(i) t qt(i), for [j=1:4] NaN w p pt pp(j) lc "black" t pn(j), \
        NaN w l dt 2 lc "black" t "2 standard errors", \
        NaN w p pt 0 lc "white" t "grey: setting (rows A-D", NaN w p pt 0 lc "white" t "from the bottom)", \
