@@ -10,7 +10,8 @@
 # is LONG x STRAIN long (2 x 5): the run-length, averaging-window and output-interval knobs are cut
 # from it by the analysis (no extra simulation). C, D (20-30x dearer per strain) use QS_KAPPA
 # (1e3), QS_DT (0.05), QS_BOX (3) and QS_STRAIN (3) as their base.
-# Knobs around the base: kappa in 1e2 ... 1e5, dt-frac in 0.005 ... 0.08 (0.1 before issue 9; now beyond the dashpot bound 0.0853 at e_n = 0.5), box side in d_max,
+# Knobs around the base: kappa in 1e2 ... 1e5 (1e2 is refused by shear-sim's static-overlap
+# bound 6 at these GSDs, which needs kappa >= 107-110; 2e2 is the softest point that runs), dt-frac in 0.005 ... 0.08 (0.1 before issue 9; now beyond the dashpot bound 0.0853 at e_n = 0.5), box side in d_max,
 # gap height in d_max (tier 2: 4, 8, 10 at A, 8 at B, the box side held at BOX), servo
 # time x {0.3, 3, 10}; one run of A as long as its base run with output every 0.005 strain (the
 # finest output interval; coarser ones are cut from the base run). Each row has a tier: TIER=1 (default) writes the reduced study that fits in
@@ -38,16 +39,16 @@ rows() {  # rows POINT GSD I KAPPA DT BOX STRAIN SEED "KNOB VALUE TIER ..." (tri
   done
 }
 # Tier 1 in priority order: A's cheap knobs and C's base first, the dear settings last.
-rows A D1_e1_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 1 base - 1 kappa 1e2 1 kappa 1e3 1 dt 0.08 1 dt 0.05 1 box 3 1
-rows C D1_e1_r3 0.003 "$QS_KAPPA" "$QS_DT" "$QS_BOX" "$QS_STRAIN" 3 base - 1 kappa 1e2 1
+rows A D1_e1_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 1 base - 1 kappa 1e2 1 kappa 2e2 1 kappa 1e3 1 dt 0.08 1 dt 0.05 1 box 3 1
+rows C D1_e1_r3 0.003 "$QS_KAPPA" "$QS_DT" "$QS_BOX" "$QS_STRAIN" 3 base - 1 kappa 1e2 1 kappa 2e2 1
 rows A D1_e1_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 1 servo 3 1 servo 0.3 1 dt 0.01 1
 rows B D3_e2_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 2 base - 1 kappa 1e3 1 dt 0.08 1 dt 0.05 1 box 3 1
 rows A D1_e1_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 1 box 6 1 kappa 1e5 1
 rows C D1_e1_r3 0.003 "$QS_KAPPA" "$QS_DT" "$QS_BOX" "$QS_STRAIN" 3 dt 0.08 1 kappa 1e4 1 dt 0.02 1
-rows D D3_e2_r3 0.003 "$QS_KAPPA" "$QS_DT" "$QS_BOX" "$QS_STRAIN" 4 base - 1 kappa 1e2 1 dt 0.08 1
+rows D D3_e2_r3 0.003 "$QS_KAPPA" "$QS_DT" "$QS_BOX" "$QS_STRAIN" 4 base - 1 kappa 1e2 1 kappa 2e2 1 dt 0.08 1
 rows A D1_e1_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 1 output 0.005 1
 # Tier 2: the rest of the full study.
 rows A D1_e1_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 1 servo 10 2 box 5 2 height 4 2 height 8 2 dt 0.005 2 height 10 2 box 8 2
-rows B D3_e2_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 2 kappa 1e2 2 servo 3 2 servo 0.3 2 dt 0.01 2 box 6 2 height 8 2 kappa 1e5 2 dt 0.005 2 box 8 2
+rows B D3_e2_r3 0.1 "$KAPPA" "$DT" "$BOX" "$STRAIN" 2 kappa 1e2 2 kappa 2e2 2 servo 3 2 servo 0.3 2 dt 0.01 2 box 6 2 height 8 2 kappa 1e5 2 dt 0.005 2 box 8 2
 rows C D1_e1_r3 0.003 "$QS_KAPPA" "$QS_DT" "$QS_BOX" "$QS_STRAIN" 3 servo 3 2 box 4 2 box 6 2 kappa 1e5 2 dt 0.01 2 dt 0.005 2
 rows D D3_e2_r3 0.003 "$QS_KAPPA" "$QS_DT" "$QS_BOX" "$QS_STRAIN" 4 kappa 1e4 2 dt 0.02 2 servo 3 2 box 4 2 kappa 1e5 2 dt 0.01 2
