@@ -2,7 +2,7 @@
 #
 #   make -f Makefile.workflow            build the tools, run the default profile (quick)
 #   make -f Makefile.workflow test       build the tools and run the test suite (ctest)
-#   make -f Makefile.workflow PROFILE=smoke|quick|stiff|long|wide|paper
+#   make -f Makefile.workflow PROFILE=smoke|quick|stiff|long|wide|tall|paper
 #   make -f Makefile.workflow progress [PROFILE=...]     runs done / running / left, CPU time left
 #   make -f Makefile.workflow check [PROFILE=...]        the paper checks and the regression check
 #   make -f Makefile.workflow reference-update PROFILE=quick   store the regression reference
@@ -42,7 +42,7 @@ STEADY_STAMP  := $(STAMPS)/steady-extract.sha
 LAUNCH  ?=
 
 # The profile's settings (everything that is not a sweep row): data/profiles/<profile>.mk.
-PROFILES := smoke quick stiff long wide paper
+PROFILES := smoke quick stiff long wide tall paper
 ifeq ($(filter $(PROFILE),$(PROFILES)),)
   $(error PROFILE=$(PROFILE) is not one of: $(PROFILES))
 endif
