@@ -100,7 +100,7 @@ TEST_SUITE("cli/workflow") {
     const std::string cmd =
         "cd " + src("") + " && scripts/make-sweep.sh --grid data/gsd_table.tsv \"$(grep -v '^#' "
         "data/gsd_set.tsv | tail -n +2 | cut -f1 | paste -sd' ')\" \"50 100 200 500 1000\" "
-        "\"0.01 0.0316 0.1 0.316 1\" \"0.0001 0.1 0.3 0.9\" 5 10 10000 0.02 10 0.02 | tail -n +2";
+        "\"0.01 0.0316 0.1 0.316 1\" \"0.0001 0.1 0.3 0.9\" 5 10 10000 0.05 15 0.02 | tail -n +2";
     const auto r = test::run(cmd);
     REQUIRE(r.status == 0);
     CHECK(r.out == committed.substr(committed.find('\n') + 1));
