@@ -324,13 +324,17 @@ void System::rebuild_if_needed(bool force, bool moved) {
     if (frictional() && !hist_.empty()) renumber_pairs(ns);
   }
   const int nt = threads_for(n);
-  PairList fresh;
+  // The new list and its per-pair arrays go into the buffers of the list before the last (swapped
+  // in below), so that a rebuild reuses their memory instead of allocating, zeroing and
+  // page-faulting fresh vectors (eighth session).
+  PairList& fresh = rb_list_;
   fresh.j.reserve(pairs_.size());  // size hint for build_pairs
   build_pairs(p, box, skin, fresh, nt);
   const std::size_t np = fresh.size();
   // c_n = 2 xi sqrt(m_eff kn) (damping_coefficient), with xi(e_n) computed once.
   const double two_xi = 2.0 * damping_ratio(params.en);
-  std::vector<double> cn(np);
+  std::vector<double>& cn = rb_cn_;
+  cn.resize(np);  // every entry is written below
 #pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
   for (std::size_t i = 0; i < n; ++i)
     for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
@@ -338,10 +342,13 @@ void System::rebuild_if_needed(bool force, bool moved) {
       const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
       cn[static_cast<std::size_t>(k)] = two_xi * std::sqrt(m_eff * params.kn);
     }
-  std::vector<double> delta(np, 0.0), f(3 * np, 0.0);
+  std::vector<double>& delta = rb_delta_;
+  std::vector<double>& f = rb_f_;
+  delta.assign(np, 0.0), f.assign(3 * np, 0.0);
   if (frictional()) {
     // Carry the tangential history of pairs present in both lists (rows sorted by j: merge).
-    std::vector<double> h(3 * np, 0.0);
+    std::vector<double>& h = rb_h_;
+    h.assign(3 * np, 0.0);
     if (!hist_.empty()) {
 #pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
       for (std::size_t i = 0; i < n; ++i) {
@@ -361,7 +368,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
     }
     hist_.swap(h);
   }
-  pairs_ = std::move(fresh);
+  std::swap(pairs_, fresh);  // the old list's buffers are reused by the next rebuild
   pair_cn_.swap(cn);
   pair_delta_.swap(delta);
   pair_f_.swap(f);

@@ -173,6 +173,9 @@ class System {
   std::vector<double> hist_;           // 3 per listed pair (frictional laws only)
   std::vector<double> pair_f_;         // 3 per listed pair: force on i of the last evaluation
   std::vector<double> pair_delta_;     // overlap per listed pair (0 when not touching)
+  // The buffers of the list before the last (rebuild_if_needed builds into them and swaps).
+  PairList rb_list_;
+  std::vector<double> rb_cn_, rb_h_, rb_f_, rb_delta_;
   // Threads (step_impl, pair_block): row blocks (boundaries, multiples of kChunk), one per thread;
   // the cross pairs (row i in an earlier block than j) numbered q in pair order (xq_start_: the
   // first q of every block's rows), their receiving side sorted by (m = j, k) and split by the
