@@ -175,3 +175,61 @@ TEST_SUITE("unit/dem") {
     CHECK(same);
   }
 }
+
+namespace {
+// lattice() with its velocities scaled to +-0.5 m/s and six "rattlers" at 8 m/s (the list check is
+// failed by a few grains at a time), partial rebuilds of up to `partial` grains, optionally
+// Lees-Edwards.
+System rattlers(int partial, int sort_every, bool periodic, bool lees_edwards, int threads = 1) {
+  System s = lattice(0.3, threads, 11, sort_every, periodic);
+  if (lees_edwards) s.box.lees_edwards = true, s.box.le_velocity = 0.4;
+  for (std::size_t i = 0; i < s.p.size(); ++i) s.p.vx[i] *= 0.2, s.p.vy[i] *= 0.2, s.p.vz[i] *= 0.2, s.p.wy[i] *= 0.2;
+  for (std::size_t i : {7u, 150u, 333u, 404u, 561u, 790u}) s.p.vx[i] = 8, s.p.vy[i] = -3;
+  s.skin = 0.0004;
+  s.partial_rebuild_max = partial;
+  return s;
+}
+bool same_state(const System& a, const System& b) {
+  bool same = a.dissipated == b.dissipated && a.wall_work == b.wall_work && a.p.size() == b.p.size();
+  for (std::size_t i = 0; same && i < a.p.size(); ++i)
+    same = a.p.x[i] == b.p.x[i] && a.p.y[i] == b.p.y[i] && a.p.z[i] == b.p.z[i] && a.p.vx[i] == b.p.vx[i] &&
+           a.p.vz[i] == b.p.vz[i] && a.p.wy[i] == b.p.wy[i] && a.p.tx[i] == b.p.tx[i];
+  return same;
+}
+}  // namespace
+
+TEST_SUITE("unit/dem") {
+  // Partial rebuilds (System::partial_rebuild_max): listed pairs that are far apart change no
+  // result and every grain sums its pair terms in increasing slot order, so without storage
+  // sorting the trajectory is bitwise that of full rebuilds only.
+  TEST_CASE("partial rebuilds: without sorting, bitwise the trajectory of full rebuilds, with fewer full rebuilds") {
+    for (const auto& [periodic, le] : {std::pair{false, false}, {true, false}, {true, true}}) {
+      CAPTURE(periodic);
+      CAPTURE(le);
+      System full = rattlers(0, 0, periodic, le), part = rattlers(8, 0, periodic, le);
+      for (int k = 0; k < 300; ++k) full.step(), part.step();
+      CHECK(full.partial_rebuilds == 0);
+      CHECK(part.partial_rebuilds > 5);
+      CHECK(part.rebuilds < full.rebuilds);
+      CHECK(full.contacts().size() > 5);
+      CHECK(same_state(full, part));
+    }
+  }
+
+  TEST_CASE("partial rebuilds with sorting: two threads give the one-thread bits; a checkpoint continues bitwise") {
+    System one = rattlers(8, 2, true, true, 1), two = rattlers(8, 2, true, true, 2);
+    REQUIRE(one.p.size() >= System::kSortMinGrains);
+    for (int k = 0; k < 150; ++k) one.step(), two.step();
+    CHECK(one.partial_rebuilds > 2);
+    CHECK(one.rebuilds == two.rebuilds);
+    CHECK(same_state(one, two));
+    std::stringstream ck;
+    one.save(ck);
+    System back;
+    back.load(ck);
+    back.partial_rebuild_max = 8;
+    for (int k = 0; k < 150; ++k) one.step(), back.step();
+    CHECK(one.rebuilds == back.rebuilds);
+    CHECK(same_state(one, back));
+  }
+}

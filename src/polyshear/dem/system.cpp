@@ -316,9 +316,127 @@ void System::initialise() {
   if (!failure_.empty()) throw RuntimeFailure("initial state: " + failure_);
 }
 
+bool System::partial_rebuild() {
+  const std::size_t n = p.size();
+  const auto kmax = static_cast<std::size_t>(partial_rebuild_max);
+  if (kmax == 0 || n < 4 * (kmax + 2) || x_ref_.size() != n) return false;
+  const double travel = box.image_travel;
+  const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
+  // The kmax + 2 largest squared displacements since the references (the drift's formula),
+  // decreasing (ties by slot: a function of the state).
+  const std::size_t m = kmax + 2;
+  std::vector<std::pair<double, int>>& top = pr_top_;
+  top.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = near_image(p.x[i] - x_ref_[i], lx, hx, true);
+    const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
+    const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, box.periodic_z);
+    const double u2 = dx * dx + dy * dy + dz * dz;
+    if (top.size() == m && u2 <= top.back().first) continue;
+    auto at = std::upper_bound(top.begin(), top.end(), u2, [](double v, const std::pair<double, int>& e) { return v > e.first; });
+    top.insert(at, {u2, static_cast<int>(i)});
+    if (top.size() > m) top.pop_back();
+  }
+  if (top.size() < m) return false;
+  // The smallest k that leaves room.
+  std::size_t k = 0;
+  for (std::size_t c = 1; c <= kmax && k == 0; ++c)
+    if (std::sqrt(top[c].first) + std::sqrt(top[c + 1].first) + travel < kPartialRoom * skin) k = c;
+  if (k == 0) return false;
+  // New references of the k fastest grains, then their pairs: every grain j whose reference is
+  // within r_f + r_j + skin + travel of f's (the travel of the images since the last full build
+  // bounds how much the box and its images have changed since the other references were taken).
+  std::vector<int>& fast = pr_fast_;
+  fast.clear();
+  for (std::size_t c = 0; c < k; ++c) fast.push_back(top[c].second);
+  std::sort(fast.begin(), fast.end());
+  for (int f : fast) {
+    const auto i = static_cast<std::size_t>(f);
+    x_ref_[i] = p.x[i], y_ref_[i] = p.y[i], z_ref_[i] = p.z[i];
+  }
+  std::vector<std::pair<int, int>>& add = pr_add_;
+  add.clear();
+  const double* const XR = x_ref_.data();
+  const double* const YR = y_ref_.data();
+  const double* const ZR = z_ref_.data();
+  const double* const R = p.radius.data();
+  for (int f : fast) {
+    const auto i = static_cast<std::size_t>(f);
+    const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
+    for (std::size_t j = 0; j < n; ++j) {
+      double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
+      // A cheap reject by the plain periodic image first, then the exact minimum image.
+      const double ax = std::abs(dx), ay = std::abs(dy), az = std::abs(dz);
+      const double cut = ci + R[j];
+      // (Conservative: the Lees-Edwards x image is shifted; z references may lie up to a skin
+      // outside [0, lz), where lz - az < 0 passes.)
+      const bool maybe = (std::min(ax, lx - ax) < cut || box.lees_edwards) && std::min(ay, ly - ay) < cut &&
+                         (box.periodic_z ? std::min(az, lz - az) : az) < cut;
+      if (!maybe || j == i) continue;
+      box.minimum_image(dx, dy, dz);
+      if (dx * dx + dy * dy + dz * dz < cut * cut)
+        add.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
+    }
+  }
+  std::sort(add.begin(), add.end());
+  add.erase(std::unique(add.begin(), add.end()), add.end());
+  // Drop the pairs already listed.
+  std::size_t w = 0;
+  for (const auto& [a, b] : add) {
+    const int* const row = pairs_.j.data() + pairs_.start[static_cast<std::size_t>(a)];
+    const int* const row_end = pairs_.j.data() + pairs_.start[static_cast<std::size_t>(a) + 1];
+    if (!std::binary_search(row, row_end, b)) add[w++] = {a, b};
+  }
+  add.resize(w);
+  ++partial_rebuilds;
+  wall_cand_valid_ = false;
+  if (add.empty()) return true;
+  // Merge the new pairs into the rows (rows stay sorted by j), with their per-pair arrays: c_n
+  // as a full rebuild computes it, no history, no overlap, no force.
+  const std::size_t np = pairs_.size(), nq = np + add.size();
+  const double two_xi = 2.0 * damping_ratio(params.en);
+  const bool fr = frictional() && hist_.size() == 3 * np;
+  PairList& q = rb_list_;
+  q.start.assign(n + 1, 0), q.j.resize(nq);
+  rb_cn_.resize(nq), rb_delta_.resize(nq), rb_f_.resize(3 * nq);
+  if (fr) rb_h_.resize(3 * nq);
+  std::size_t u = 0, o = 0;  // next new pair, next output slot
+  for (std::size_t i = 0; i < n; ++i) {
+    q.start[i] = static_cast<int>(o);
+    int kk = pairs_.start[i];
+    const int ke = pairs_.start[i + 1];
+    for (;; ++o) {
+      const bool new_here = u < add.size() && static_cast<std::size_t>(add[u].first) == i;
+      if (kk >= ke && !new_here) break;
+      if (!new_here || (kk < ke && pairs_.j[static_cast<std::size_t>(kk)] < add[u].second)) {
+        const auto ko = static_cast<std::size_t>(kk++);
+        q.j[o] = pairs_.j[ko], rb_cn_[o] = pair_cn_[ko], rb_delta_[o] = pair_delta_[ko];
+        for (std::size_t c = 0; c < 3; ++c) rb_f_[3 * o + c] = pair_f_[3 * ko + c];
+        if (fr)
+          for (std::size_t c = 0; c < 3; ++c) rb_h_[3 * o + c] = hist_[3 * ko + c];
+      } else {
+        const auto jn = static_cast<std::size_t>(add[u].second);
+        q.j[o] = add[u++].second;
+        const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[jn]);
+        rb_cn_[o] = two_xi * std::sqrt(m_eff * params.kn), rb_delta_[o] = 0;
+        for (std::size_t c = 0; c < 3; ++c) rb_f_[3 * o + c] = 0;
+        if (fr)
+          for (std::size_t c = 0; c < 3; ++c) rb_h_[3 * o + c] = 0;
+      }
+    }
+  }
+  q.start[n] = static_cast<int>(o);
+  std::swap(pairs_, q);
+  pair_cn_.swap(rb_cn_), pair_delta_.swap(rb_delta_), pair_f_.swap(rb_f_);
+  if (fr) hist_.swap(rb_h_);
+  blk_threads_ = -1;
+  return true;
+}
+
 void System::rebuild_if_needed(bool force, bool moved) {
   const std::size_t n = p.size();
   if (!force && !moved) return;
+  if (!force && partial_rebuild()) return;
   if (sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0) {
     const std::vector<int> ns = sort_storage();
     if (frictional() && !hist_.empty()) renumber_pairs(ns);

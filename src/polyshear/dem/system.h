@@ -76,6 +76,14 @@ inline constexpr int kDefaultSortEvery = POLYSHEAR_SORT_EVERY;
 inline constexpr int kDefaultSortEvery = 8;
 #endif
 
+/// Default System::partial_rebuild_max (a build option, as POLYSHEAR_SORT_EVERY:
+/// -DPOLYSHEAR_PARTIAL_REBUILD=32 builds the code with partial rebuilds on; 0: off, main's bits).
+#ifdef POLYSHEAR_PARTIAL_REBUILD
+inline constexpr int kDefaultPartialRebuildMax = POLYSHEAR_PARTIAL_REBUILD;
+#else
+inline constexpr int kDefaultPartialRebuildMax = 0;
+#endif
+
 class System {
  public:
   Box box;
@@ -105,6 +113,22 @@ class System {
   /// checkpoints (which store the slots) continue bitwise.
   int sort_every = kDefaultSortEvery;
   static constexpr std::size_t kSortMinGrains = 512;
+  /// Partial Verlet-list rebuilds (issue 4, docs/performance.md, eighth session): when the list
+  /// check fails (u_1 + u_2 + image travel >= skin, u the displacements since each grain's list
+  /// reference), but the (k+1)-th and (k+2)-th largest displacements leave room
+  /// (u_(k+1) + u_(k+2) + travel < kPartialRoom skin) for some k <= partial_rebuild_max, only the
+  /// k fastest grains get new references (their current positions) and their missing pairs are
+  /// added to the list (a search of their neighbourhoods over every grain's reference position);
+  /// the list stays a valid superset with the same check, and a full rebuild follows when no k
+  /// leaves room. Pairs that are listed but far apart change no result, and every grain keeps its
+  /// sum in increasing slot order, but the full rebuilds (and with them the storage sorts, every
+  /// sort_every-th full rebuild) come at other steps: at 512 grains and more the trajectory
+  /// differs from that without partial rebuilds at round-off (it stays bitwise independent of
+  /// the thread count and continues bitwise from checkpoints). 0: off. Not part of checkpoints.
+  int partial_rebuild_max = kDefaultPartialRebuildMax;
+  static constexpr double kPartialRoom = 0.7;
+  /// Partial rebuilds done since the start of this process (statistics; not part of checkpoints).
+  std::int64_t partial_rebuilds = 0;
 
   /// Must be called after particles, walls and parameters are set: builds the pair list and
   /// evaluates the initial forces.
@@ -154,6 +178,8 @@ class System {
   /// Rebuilds the Verlet list when force or moved (the list is no longer valid: computed by the
   /// caller, see step_impl).
   void rebuild_if_needed(bool force, bool moved = false);
+  /// The partial rebuild of partial_rebuild_max (false: not possible, a full rebuild is needed).
+  bool partial_rebuild();
   void check_state() const;
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
@@ -176,6 +202,10 @@ class System {
   // The buffers of the list before the last (rebuild_if_needed builds into them and swaps).
   PairList rb_list_;
   std::vector<double> rb_cn_, rb_h_, rb_f_, rb_delta_;
+  // Scratch of partial_rebuild: the largest displacements, the fast grains, the new pairs.
+  std::vector<std::pair<double, int>> pr_top_;
+  std::vector<int> pr_fast_;
+  std::vector<std::pair<int, int>> pr_add_;
   // Threads (step_impl, pair_block): row blocks (boundaries, multiples of kChunk), one per thread;
   // the cross pairs (row i in an earlier block than j) numbered q in pair order (xq_start_: the
   // first q of every block's rows), their receiving side sorted by (m = j, k) and split by the
