@@ -15,6 +15,9 @@
 #ifdef POLYSHEAR_HAVE_OPENMP
 #include <omp.h>
 #endif
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "polyshear/core/errors.h"
 #include "polyshear/dem/serialize.h"
@@ -22,6 +25,17 @@
 namespace polyshear::dem {
 
 namespace {
+#if defined(__GLIBC__)
+/// glibc serves blocks above M_MMAP_THRESHOLD (128 KiB at the start) by mmap, page-aligned, so the
+/// per-grain arrays of a system loaded from a checkpoint (from ~16000 grains on) all start at the
+/// same offset within a page, and the ~25 streams of the drift and the kicks meet in the same L1
+/// sets (and 4K-alias their loads and stores): at 1e5 grains the integrator cost 1.2-1.4x more
+/// (docs/performance.md, eighth session). glibc raises the threshold by itself, up to 32 MiB, once
+/// such a block is freed (the arrays of a run grown by push_back come from the heap): setting it
+/// to that maximum from the start gives every run the heap's staggered layout. Results are not
+/// affected (addresses only).
+[[maybe_unused]] const bool kHeapArrays = mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1;
+#endif
 using Clock = std::chrono::steady_clock;
 inline double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
