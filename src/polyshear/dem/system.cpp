@@ -695,6 +695,24 @@ void System::update_blocks(int nt) {
     for (int g : imp) slot[static_cast<std::size_t>(g)] = -1;
     ghost_[b].resize(imp.size());
   }
+  // Who copies which ghost (fill_ghosts): every ghost by the block that owns its grain, grouped
+  // by owner block (counting sort; within an owner in (block, slot) order).
+  gcopy_start_.assign(nb + 1, 0);
+  auto owner = [&](int g) {
+    return static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), static_cast<std::size_t>(g)) - blk_.begin()) - 1;
+  };
+  for (std::size_t b = 0; b < nb; ++b)
+    for (int g : imp_[b]) ++gcopy_start_[owner(g) + 1];
+  for (std::size_t b = 0; b < nb; ++b) gcopy_start_[b + 1] += gcopy_start_[b];
+  gcopy_.resize(gcopy_start_[nb]);
+  {
+    std::vector<std::size_t> fill(gcopy_start_.begin(), gcopy_start_.end() - 1);
+    for (std::size_t b = 0; b < nb; ++b)
+      for (std::size_t s = 0; s < imp_[b].size(); ++s) {
+        const int g = imp_[b][s];
+        gcopy_[fill[owner(g)]++] = {static_cast<int>(b), static_cast<int>(s), g};
+      }
+  }
   // The history the receivers read in the next evaluation (by receiving entry): the current one.
   if (frictional() && hist_.size() == 3 * np) {
     xh_[0].resize(3 * q), xh_[1].resize(3 * q);
@@ -976,19 +994,13 @@ void System::pair_block(const Law& law, std::size_t b) {
 }
 
 void System::fill_ghosts(std::size_t t, std::size_t team) {
-  const std::size_t nb = imp_.size();
-  for (std::size_t b = 0; b < nb; ++b) {
-    if (imp_[b].empty()) continue;
-    const int* const I = imp_[b].data();
-    Ghost* const G = ghost_[b].data();
-    const std::size_t ni = imp_[b].size();
-    for (std::size_t s = 0; s < ni; ++s) {
-      const auto i = static_cast<std::size_t>(I[s]);
-      // The owner of grain i (the thread of its block) copies it.
-      const auto ob = static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), i) - blk_.begin()) - 1;
-      if (ob % team == t) G[s].g = pack_[i], G[s].v = vel_[i];
+  // The ghosts whose grains the blocks of thread t own (gcopy_, by owner block; update_blocks).
+  for (std::size_t ob = t; ob + 1 < gcopy_start_.size(); ob += team)
+    for (std::size_t e = gcopy_start_[ob]; e < gcopy_start_[ob + 1]; ++e) {
+      const GhostCopy& c = gcopy_[e];
+      Ghost& gh = ghost_[static_cast<std::size_t>(c.b)][static_cast<std::size_t>(c.s)];
+      gh.g = pack_[static_cast<std::size_t>(c.i)], gh.v = vel_[static_cast<std::size_t>(c.i)];
     }
-  }
 }
 
 void System::finish_pairs() {

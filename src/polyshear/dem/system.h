@@ -243,6 +243,11 @@ class System {
   std::vector<CrossOut> xo_;               // per cross pair q
   std::vector<std::vector<int>> imp_;      // per block: its ghosts' grains (slot order)
   std::vector<std::vector<Ghost>> ghost_;  // per block: its ghosts
+  struct GhostCopy {
+    int b, s, i;  // block, its ghost slot, the grain
+  };
+  std::vector<GhostCopy> gcopy_;           // every ghost, grouped by the block owning its grain
+  std::vector<std::size_t> gcopy_start_;   // per owner block: its range in gcopy_
   std::vector<double> xh_[2];
   int xh_cur_ = 0;
   std::vector<ThreadSlot> slots_;
