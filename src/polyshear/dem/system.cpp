@@ -443,6 +443,10 @@ bool System::partial_rebuild() {
   std::swap(pairs_, q);
   pair_cn_.swap(rb_cn_), pair_delta_.swap(rb_delta_), pair_f_.swap(rb_f_);
   if (fr) hist_.swap(rb_h_);
+  // The two buffers of 24 bytes per pair (history, force) are released, the small ones (j, c_n,
+  // overlap: 20 bytes per pair) kept for the next rebuild: held between rebuilds, the large ones
+  // cost ~0.08 KiB per grain of the 1 KiB memory target (peak RSS) for ~0.3 % of the time.
+  std::vector<double>().swap(rb_h_), std::vector<double>().swap(rb_f_);
   blk_threads_ = -1;
   return true;
 }
@@ -504,6 +508,10 @@ void System::rebuild_if_needed(bool force, bool moved) {
   pair_cn_.swap(cn);
   pair_delta_.swap(delta);
   pair_f_.swap(f);
+  // The two buffers of 24 bytes per pair (history, force) are released, the small ones (j, c_n,
+  // overlap: 20 bytes per pair) kept for the next rebuild: held between rebuilds, the large ones
+  // cost ~0.08 KiB per grain of the 1 KiB memory target (peak RSS) for ~0.3 % of the time.
+  std::vector<double>().swap(rb_h_), std::vector<double>().swap(rb_f_);
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
   box.image_travel = 0;
   ++rebuilds;
