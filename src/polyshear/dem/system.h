@@ -77,11 +77,12 @@ inline constexpr int kDefaultSortEvery = 8;
 #endif
 
 /// Default System::partial_rebuild_max (a build option, as POLYSHEAR_SORT_EVERY:
-/// -DPOLYSHEAR_PARTIAL_REBUILD=32 builds the code with partial rebuilds on; 0: off, main's bits).
+/// -DPOLYSHEAR_PARTIAL_REBUILD=0 builds the code without partial rebuilds, whose trajectories at
+/// 512 grains and more are those before the eighth session bit for bit).
 #ifdef POLYSHEAR_PARTIAL_REBUILD
 inline constexpr int kDefaultPartialRebuildMax = POLYSHEAR_PARTIAL_REBUILD;
 #else
-inline constexpr int kDefaultPartialRebuildMax = 0;
+inline constexpr int kDefaultPartialRebuildMax = 32;
 #endif
 
 class System {
