@@ -9,8 +9,9 @@
 /// sized by the largest grain would put O((d_max/d_min)^3) small grains in every cell).
 ///
 /// The result is a Verlet list in CSR form: pairs (i, j) with i < j, rows sorted by j. A pair is
-/// listed when the gap between the spheres is below `skin`; the list stays valid until some grain
-/// has moved by more than skin/2 since the build.
+/// listed when the gap between the spheres is below `skin`; the list stays valid while the two
+/// largest displacements since the build (plus the travel of the periodic images) sum to less
+/// than `skin` (System::step; System::partial_rebuild_max refreshes a few fast grains alone).
 #include <vector>
 
 #include "polyshear/dem/particles.h"

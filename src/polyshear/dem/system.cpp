@@ -1171,9 +1171,10 @@ void System::step_impl(const Law& law) {
   //
   // Half kick and drift, fused with the Verlet-list displacement check: the gap of a pair can
   // have shrunk by at most |u_i| + |u_j| <= u_1 + u_2 (the two largest displacements since the
-  // last build) plus the travel of the periodic images, so the list stays valid while
-  // u_1 + u_2 + image travel < skin (Box::image_travel). (2 u_1, the usual bound, rebuilds
-  // earlier whenever one fast grain leads the others.) The drift also packs what the pair kernel
+  // grains' list references: the last full build, or a partial rebuild for the grains it
+  // refreshed) plus the travel of the periodic images since the last full build, so the list
+  // stays valid while u_1 + u_2 + image travel < skin (Box::image_travel). (2 u_1, the usual
+  // bound, rebuilds earlier whenever one fast grain leads the others.) The drift also packs what the pair kernel
   // reads: positions, radii and the predicted velocities from the forces of this and the
   // previous evaluation.
   box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
