@@ -52,10 +52,12 @@ inline double near_image(double d, double L, double half, bool periodic) {
 
 /// A persistent team of worker threads for System::step_impl (threads > 1): one job per step, run
 /// by the caller (thread 0) and the workers. Between jobs and at barriers a thread spins for up to
-/// kSpinSeconds before it sleeps (std::atomic wait, a futex), so that the synchronisation points of
-/// a step cost no sleep/wake-up round trip through the OS (OpenMP's passive waiting costs 15-180
-/// microseconds per region or barrier on the 2-vCPU VM, docs/performance.md), while a thread
-/// whose partner is descheduled on a busy machine wastes at most kSpinSeconds per wait.
+/// kSpinSeconds, then spins yielding its core for up to kYieldSeconds, before it sleeps
+/// (std::atomic wait, a futex), so that the synchronisation points of a step cost no
+/// sleep/wake-up round trip through the OS (OpenMP's passive waiting costs 15-180 microseconds
+/// per region or barrier on the 2-vCPU VM, docs/performance.md), while a thread whose partner is
+/// descheduled on a busy machine wastes at most kSpinSeconds per wait (a yield hands the core to
+/// any runnable task).
 class Team {
  public:
   explicit Team(std::size_t n) : n_(n) {
@@ -102,6 +104,13 @@ class Team {
   // particle-step either way), 2.3x faster on a busy one (a 1051-grain cell at nice 19 next to
   // another session's jobs: 10.7 s against 24.9 s; docs/performance.md).
   static constexpr double kSpinSeconds = 20e-6;
+  // Then up to 500 us more of spinning with sched_yield, which hands the core to any other
+  // runnable task (so a waiting thread takes nothing from a descheduled partner or another job)
+  // and otherwise returns at once, so that the usual waits (the imbalance at the mid-step barrier
+  // and at the end of the step, tens to hundreds of us) end without a futex sleep and wake-up
+  // (eighth session: 2 threads 0.71-1.00 of the time in 10 interleaved rounds at 5000 and 20000,
+  // and the 1051-grain cell at nice 19 on the busy machine 7.4-7.5 s against 7.9-8.2 s).
+  static constexpr double kYieldSeconds = 500e-6;
   void run_one(std::size_t t) {
     try {
       (*job_)(t);
@@ -120,18 +129,25 @@ class Team {
       if (done_.fetch_add(1) + 1 == n_ - 1) wake(done_);
     }
   }
-  /// Returns once a differs from old: spins (bounded), then sleeps.
+  /// Returns once a differs from old: spins, then spins yielding the core (both bounded), then
+  /// sleeps.
   void wait_change(std::atomic<unsigned>& a, unsigned old) {
     const auto t0 = Clock::now();
     for (unsigned k = 1; a.load() == old; ++k) {
 #if defined(__x86_64__) || defined(__i386__)
       __builtin_ia32_pause();
 #endif
-      if (k % 256 == 0 && seconds(t0, Clock::now()) > kSpinSeconds) {
+      if (k % 256 != 0) continue;
+      const double waited = seconds(t0, Clock::now());
+      if (waited > kSpinSeconds + kYieldSeconds) {
         sleepers_.fetch_add(1);
         while (a.load() == old) a.wait(old);
         sleepers_.fetch_sub(1);
         return;
+      }
+      if (waited > kSpinSeconds) {
+        std::this_thread::yield();
+        k = 255;  // check the time again after the next pause
       }
     }
   }
