@@ -15,6 +15,9 @@
 #ifdef POLYSHEAR_HAVE_OPENMP
 #include <omp.h>
 #endif
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "polyshear/core/errors.h"
 #include "polyshear/dem/serialize.h"
@@ -22,6 +25,17 @@
 namespace polyshear::dem {
 
 namespace {
+#if defined(__GLIBC__)
+/// glibc serves blocks above M_MMAP_THRESHOLD (128 KiB at the start) by mmap, page-aligned, so the
+/// per-grain arrays of a system loaded from a checkpoint (from ~16000 grains on) all start at the
+/// same offset within a page, and the ~25 streams of the drift and the kicks meet in the same L1
+/// sets (and 4K-alias their loads and stores): at 1e5 grains the integrator cost 1.2-1.4x more
+/// (docs/performance.md, eighth session). glibc raises the threshold by itself, up to 32 MiB, once
+/// such a block is freed (the arrays of a run grown by push_back come from the heap): setting it
+/// to that maximum from the start gives every run the heap's staggered layout. Results are not
+/// affected (addresses only).
+[[maybe_unused]] const bool kHeapArrays = mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1;
+#endif
 using Clock = std::chrono::steady_clock;
 inline double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -38,10 +52,12 @@ inline double near_image(double d, double L, double half, bool periodic) {
 
 /// A persistent team of worker threads for System::step_impl (threads > 1): one job per step, run
 /// by the caller (thread 0) and the workers. Between jobs and at barriers a thread spins for up to
-/// kSpinSeconds before it sleeps (std::atomic wait, a futex), so that the synchronisation points of
-/// a step cost no sleep/wake-up round trip through the OS (OpenMP's passive waiting costs 15-180
-/// microseconds per region or barrier on the 2-vCPU VM, docs/performance.md), while a thread
-/// whose partner is descheduled on a busy machine wastes at most kSpinSeconds per wait.
+/// kSpinSeconds, then spins yielding its core for up to kYieldSeconds, before it sleeps
+/// (std::atomic wait, a futex), so that the synchronisation points of a step cost no
+/// sleep/wake-up round trip through the OS (OpenMP's passive waiting costs 15-180 microseconds
+/// per region or barrier on the 2-vCPU VM, docs/performance.md), while a thread whose partner is
+/// descheduled on a busy machine wastes at most kSpinSeconds per wait (a yield hands the core to
+/// any runnable task).
 class Team {
  public:
   explicit Team(std::size_t n) : n_(n) {
@@ -88,6 +104,13 @@ class Team {
   // particle-step either way), 2.3x faster on a busy one (a 1051-grain cell at nice 19 next to
   // another session's jobs: 10.7 s against 24.9 s; docs/performance.md).
   static constexpr double kSpinSeconds = 20e-6;
+  // Then up to 500 us more of spinning with sched_yield, which hands the core to any other
+  // runnable task (so a waiting thread takes nothing from a descheduled partner or another job)
+  // and otherwise returns at once, so that the usual waits (the imbalance at the mid-step barrier
+  // and at the end of the step, tens to hundreds of us) end without a futex sleep and wake-up
+  // (eighth session: 2 threads 0.71-1.00 of the time in 10 interleaved rounds at 5000 and 20000,
+  // and the 1051-grain cell at nice 19 on the busy machine 7.4-7.5 s against 7.9-8.2 s).
+  static constexpr double kYieldSeconds = 500e-6;
   void run_one(std::size_t t) {
     try {
       (*job_)(t);
@@ -106,18 +129,25 @@ class Team {
       if (done_.fetch_add(1) + 1 == n_ - 1) wake(done_);
     }
   }
-  /// Returns once a differs from old: spins (bounded), then sleeps.
+  /// Returns once a differs from old: spins, then spins yielding the core (both bounded), then
+  /// sleeps.
   void wait_change(std::atomic<unsigned>& a, unsigned old) {
     const auto t0 = Clock::now();
     for (unsigned k = 1; a.load() == old; ++k) {
 #if defined(__x86_64__) || defined(__i386__)
       __builtin_ia32_pause();
 #endif
-      if (k % 256 == 0 && seconds(t0, Clock::now()) > kSpinSeconds) {
+      if (k % 256 != 0) continue;
+      const double waited = seconds(t0, Clock::now());
+      if (waited > kSpinSeconds + kYieldSeconds) {
         sleepers_.fetch_add(1);
         while (a.load() == old) a.wait(old);
         sleepers_.fetch_sub(1);
         return;
+      }
+      if (waited > kSpinSeconds) {
+        std::this_thread::yield();
+        k = 255;  // check the time again after the next pause
       }
     }
   }
@@ -316,21 +346,147 @@ void System::initialise() {
   if (!failure_.empty()) throw RuntimeFailure("initial state: " + failure_);
 }
 
+bool System::partial_rebuild() {
+  const std::size_t n = p.size();
+  const auto kmax = static_cast<std::size_t>(partial_rebuild_max);
+  if (kmax == 0 || n < 4 * (kmax + 2) || x_ref_.size() != n) return false;
+  const double travel = box.image_travel;
+  const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
+  // The kmax + 2 largest squared displacements since the references (the drift's formula),
+  // decreasing (ties by slot: a function of the state).
+  const std::size_t m = kmax + 2;
+  std::vector<std::pair<double, int>>& top = pr_top_;
+  top.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = near_image(p.x[i] - x_ref_[i], lx, hx, true);
+    const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
+    const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, box.periodic_z);
+    const double u2 = dx * dx + dy * dy + dz * dz;
+    if (top.size() == m && u2 <= top.back().first) continue;
+    auto at = std::upper_bound(top.begin(), top.end(), u2, [](double v, const std::pair<double, int>& e) { return v > e.first; });
+    top.insert(at, {u2, static_cast<int>(i)});
+    if (top.size() > m) top.pop_back();
+  }
+  if (top.size() < m) return false;
+  // The smallest k that leaves room.
+  std::size_t k = 0;
+  for (std::size_t c = 1; c <= kmax && k == 0; ++c)
+    if (std::sqrt(top[c].first) + std::sqrt(top[c + 1].first) + travel < kPartialRoom * skin) k = c;
+  if (k == 0) return false;
+  // New references of the k fastest grains, then their pairs: every grain j whose reference is
+  // within r_f + r_j + skin + travel of f's (the travel of the images since the last full build
+  // bounds how much the box and its images have changed since the other references were taken).
+  std::vector<int>& fast = pr_fast_;
+  fast.clear();
+  for (std::size_t c = 0; c < k; ++c) fast.push_back(top[c].second);
+  std::sort(fast.begin(), fast.end());
+  for (int f : fast) {
+    const auto i = static_cast<std::size_t>(f);
+    x_ref_[i] = p.x[i], y_ref_[i] = p.y[i], z_ref_[i] = p.z[i];
+  }
+  std::vector<std::pair<int, int>>& add = pr_add_;
+  add.clear();
+  const double* const XR = x_ref_.data();
+  const double* const YR = y_ref_.data();
+  const double* const ZR = z_ref_.data();
+  const double* const R = p.radius.data();
+  for (int f : fast) {
+    const auto i = static_cast<std::size_t>(f);
+    const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
+    for (std::size_t j = 0; j < n; ++j) {
+      double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
+      // A cheap reject by the plain periodic image first, then the exact minimum image.
+      const double ax = std::abs(dx), ay = std::abs(dy), az = std::abs(dz);
+      const double cut = ci + R[j];
+      // (Conservative: the Lees-Edwards x image is shifted; z references may lie up to a skin
+      // outside [0, lz), where lz - az < 0 passes.)
+      const bool maybe = (std::min(ax, lx - ax) < cut || box.lees_edwards) && std::min(ay, ly - ay) < cut &&
+                         (box.periodic_z ? std::min(az, lz - az) : az) < cut;
+      if (!maybe || j == i) continue;
+      box.minimum_image(dx, dy, dz);
+      if (dx * dx + dy * dy + dz * dz < cut * cut)
+        add.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
+    }
+  }
+  std::sort(add.begin(), add.end());
+  add.erase(std::unique(add.begin(), add.end()), add.end());
+  // Drop the pairs already listed.
+  std::size_t w = 0;
+  for (const auto& [a, b] : add) {
+    const int* const row = pairs_.j.data() + pairs_.start[static_cast<std::size_t>(a)];
+    const int* const row_end = pairs_.j.data() + pairs_.start[static_cast<std::size_t>(a) + 1];
+    if (!std::binary_search(row, row_end, b)) add[w++] = {a, b};
+  }
+  add.resize(w);
+  ++partial_rebuilds;
+  wall_cand_valid_ = false;
+  if (add.empty()) return true;
+  // Merge the new pairs into the rows (rows stay sorted by j), with their per-pair arrays: c_n
+  // as a full rebuild computes it, no history, no overlap, no force.
+  const std::size_t np = pairs_.size(), nq = np + add.size();
+  const double two_xi = 2.0 * damping_ratio(params.en);
+  const bool fr = frictional() && hist_.size() == 3 * np;
+  PairList& q = rb_list_;
+  q.start.assign(n + 1, 0), q.j.resize(nq);
+  rb_cn_.resize(nq), rb_delta_.resize(nq), rb_f_.resize(3 * nq);
+  if (fr) rb_h_.resize(3 * nq);
+  std::size_t u = 0, o = 0;  // next new pair, next output slot
+  for (std::size_t i = 0; i < n; ++i) {
+    q.start[i] = static_cast<int>(o);
+    int kk = pairs_.start[i];
+    const int ke = pairs_.start[i + 1];
+    for (;; ++o) {
+      const bool new_here = u < add.size() && static_cast<std::size_t>(add[u].first) == i;
+      if (kk >= ke && !new_here) break;
+      if (!new_here || (kk < ke && pairs_.j[static_cast<std::size_t>(kk)] < add[u].second)) {
+        const auto ko = static_cast<std::size_t>(kk++);
+        q.j[o] = pairs_.j[ko], rb_cn_[o] = pair_cn_[ko], rb_delta_[o] = pair_delta_[ko];
+        for (std::size_t c = 0; c < 3; ++c) rb_f_[3 * o + c] = pair_f_[3 * ko + c];
+        if (fr)
+          for (std::size_t c = 0; c < 3; ++c) rb_h_[3 * o + c] = hist_[3 * ko + c];
+      } else {
+        const auto jn = static_cast<std::size_t>(add[u].second);
+        q.j[o] = add[u++].second;
+        const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[jn]);
+        rb_cn_[o] = two_xi * std::sqrt(m_eff * params.kn), rb_delta_[o] = 0;
+        for (std::size_t c = 0; c < 3; ++c) rb_f_[3 * o + c] = 0;
+        if (fr)
+          for (std::size_t c = 0; c < 3; ++c) rb_h_[3 * o + c] = 0;
+      }
+    }
+  }
+  q.start[n] = static_cast<int>(o);
+  std::swap(pairs_, q);
+  pair_cn_.swap(rb_cn_), pair_delta_.swap(rb_delta_), pair_f_.swap(rb_f_);
+  if (fr) hist_.swap(rb_h_);
+  // The two buffers of 24 bytes per pair (history, force) are released, the small ones (j, c_n,
+  // overlap: 20 bytes per pair) kept for the next rebuild: held between rebuilds, the large ones
+  // cost ~0.08 KiB per grain of the 1 KiB memory target (peak RSS) for ~0.3 % of the time.
+  std::vector<double>().swap(rb_h_), std::vector<double>().swap(rb_f_);
+  blk_threads_ = -1;
+  return true;
+}
+
 void System::rebuild_if_needed(bool force, bool moved) {
   const std::size_t n = p.size();
   if (!force && !moved) return;
+  if (!force && partial_rebuild()) return;
   if (sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0) {
     const std::vector<int> ns = sort_storage();
     if (frictional() && !hist_.empty()) renumber_pairs(ns);
   }
   const int nt = threads_for(n);
-  PairList fresh;
+  // The new list and its per-pair arrays go into the buffers of the list before the last (swapped
+  // in below), so that a rebuild reuses their memory instead of allocating, zeroing and
+  // page-faulting fresh vectors (eighth session).
+  PairList& fresh = rb_list_;
   fresh.j.reserve(pairs_.size());  // size hint for build_pairs
   build_pairs(p, box, skin, fresh, nt);
   const std::size_t np = fresh.size();
   // c_n = 2 xi sqrt(m_eff kn) (damping_coefficient), with xi(e_n) computed once.
   const double two_xi = 2.0 * damping_ratio(params.en);
-  std::vector<double> cn(np);
+  std::vector<double>& cn = rb_cn_;
+  cn.resize(np);  // every entry is written below
 #pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
   for (std::size_t i = 0; i < n; ++i)
     for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
@@ -338,10 +494,13 @@ void System::rebuild_if_needed(bool force, bool moved) {
       const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
       cn[static_cast<std::size_t>(k)] = two_xi * std::sqrt(m_eff * params.kn);
     }
-  std::vector<double> delta(np, 0.0), f(3 * np, 0.0);
+  std::vector<double>& delta = rb_delta_;
+  std::vector<double>& f = rb_f_;
+  delta.assign(np, 0.0), f.assign(3 * np, 0.0);
   if (frictional()) {
     // Carry the tangential history of pairs present in both lists (rows sorted by j: merge).
-    std::vector<double> h(3 * np, 0.0);
+    std::vector<double>& h = rb_h_;
+    h.assign(3 * np, 0.0);
     if (!hist_.empty()) {
 #pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
       for (std::size_t i = 0; i < n; ++i) {
@@ -361,10 +520,14 @@ void System::rebuild_if_needed(bool force, bool moved) {
     }
     hist_.swap(h);
   }
-  pairs_ = std::move(fresh);
+  std::swap(pairs_, fresh);  // the old list's buffers are reused by the next rebuild
   pair_cn_.swap(cn);
   pair_delta_.swap(delta);
   pair_f_.swap(f);
+  // The two buffers of 24 bytes per pair (history, force) are released, the small ones (j, c_n,
+  // overlap: 20 bytes per pair) kept for the next rebuild: held between rebuilds, the large ones
+  // cost ~0.08 KiB per grain of the 1 KiB memory target (peak RSS) for ~0.3 % of the time.
+  std::vector<double>().swap(rb_h_), std::vector<double>().swap(rb_f_);
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
   box.image_travel = 0;
   ++rebuilds;
@@ -555,6 +718,24 @@ void System::update_blocks(int nt) {
     for (std::size_t e = xin_start_[b]; e < xin_start_[b + 1]; ++e) xin_[e].slot = take(xin_[e].i);
     for (int g : imp) slot[static_cast<std::size_t>(g)] = -1;
     ghost_[b].resize(imp.size());
+  }
+  // Who copies which ghost (fill_ghosts): every ghost by the block that owns its grain, grouped
+  // by owner block (counting sort; within an owner in (block, slot) order).
+  gcopy_start_.assign(nb + 1, 0);
+  auto owner = [&](int g) {
+    return static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), static_cast<std::size_t>(g)) - blk_.begin()) - 1;
+  };
+  for (std::size_t b = 0; b < nb; ++b)
+    for (int g : imp_[b]) ++gcopy_start_[owner(g) + 1];
+  for (std::size_t b = 0; b < nb; ++b) gcopy_start_[b + 1] += gcopy_start_[b];
+  gcopy_.resize(gcopy_start_[nb]);
+  {
+    std::vector<std::size_t> fill(gcopy_start_.begin(), gcopy_start_.end() - 1);
+    for (std::size_t b = 0; b < nb; ++b)
+      for (std::size_t s = 0; s < imp_[b].size(); ++s) {
+        const int g = imp_[b][s];
+        gcopy_[fill[owner(g)]++] = {static_cast<int>(b), static_cast<int>(s), g};
+      }
   }
   // The history the receivers read in the next evaluation (by receiving entry): the current one.
   if (frictional() && hist_.size() == 3 * np) {
@@ -837,19 +1018,13 @@ void System::pair_block(const Law& law, std::size_t b) {
 }
 
 void System::fill_ghosts(std::size_t t, std::size_t team) {
-  const std::size_t nb = imp_.size();
-  for (std::size_t b = 0; b < nb; ++b) {
-    if (imp_[b].empty()) continue;
-    const int* const I = imp_[b].data();
-    Ghost* const G = ghost_[b].data();
-    const std::size_t ni = imp_[b].size();
-    for (std::size_t s = 0; s < ni; ++s) {
-      const auto i = static_cast<std::size_t>(I[s]);
-      // The owner of grain i (the thread of its block) copies it.
-      const auto ob = static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), i) - blk_.begin()) - 1;
-      if (ob % team == t) G[s].g = pack_[i], G[s].v = vel_[i];
+  // The ghosts whose grains the blocks of thread t own (gcopy_, by owner block; update_blocks).
+  for (std::size_t ob = t; ob + 1 < gcopy_start_.size(); ob += team)
+    for (std::size_t e = gcopy_start_[ob]; e < gcopy_start_[ob + 1]; ++e) {
+      const GhostCopy& c = gcopy_[e];
+      Ghost& gh = ghost_[static_cast<std::size_t>(c.b)][static_cast<std::size_t>(c.s)];
+      gh.g = pack_[static_cast<std::size_t>(c.i)], gh.v = vel_[static_cast<std::size_t>(c.i)];
     }
-  }
 }
 
 void System::finish_pairs() {
@@ -1012,9 +1187,10 @@ void System::step_impl(const Law& law) {
   //
   // Half kick and drift, fused with the Verlet-list displacement check: the gap of a pair can
   // have shrunk by at most |u_i| + |u_j| <= u_1 + u_2 (the two largest displacements since the
-  // last build) plus the travel of the periodic images, so the list stays valid while
-  // u_1 + u_2 + image travel < skin (Box::image_travel). (2 u_1, the usual bound, rebuilds
-  // earlier whenever one fast grain leads the others.) The drift also packs what the pair kernel
+  // grains' list references: the last full build, or a partial rebuild for the grains it
+  // refreshed) plus the travel of the periodic images since the last full build, so the list
+  // stays valid while u_1 + u_2 + image travel < skin (Box::image_travel). (2 u_1, the usual
+  // bound, rebuilds earlier whenever one fast grain leads the others.) The drift also packs what the pair kernel
   // reads: positions, radii and the predicted velocities from the forces of this and the
   // previous evaluation.
   box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
