@@ -447,8 +447,7 @@ bool System::partial_rebuild() {
       } else {
         const auto jn = static_cast<std::size_t>(add[u].second);
         q.j[o] = add[u++].second;
-        const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[jn]);
-        rb_cn_[o] = two_xi * std::sqrt(m_eff * params.kn), rb_delta_[o] = 0;
+        rb_cn_[o] = pair_damping(i, jn, two_xi), rb_delta_[o] = 0;
         for (std::size_t c = 0; c < 3; ++c) rb_f_[3 * o + c] = 0;
         if (fr)
           for (std::size_t c = 0; c < 3; ++c) rb_h_[3 * o + c] = 0;
@@ -459,10 +458,7 @@ bool System::partial_rebuild() {
   std::swap(pairs_, q);
   pair_cn_.swap(rb_cn_), pair_delta_.swap(rb_delta_), pair_f_.swap(rb_f_);
   if (fr) hist_.swap(rb_h_);
-  // The two buffers of 24 bytes per pair (history, force) are released, the small ones (j, c_n,
-  // overlap: 20 bytes per pair) kept for the next rebuild: held between rebuilds, the large ones
-  // cost ~0.08 KiB per grain of the 1 KiB memory target (peak RSS) for ~0.3 % of the time.
-  std::vector<double>().swap(rb_h_), std::vector<double>().swap(rb_f_);
+  release_large_rebuild_buffers();
   blk_threads_ = -1;
   return true;
 }
@@ -483,7 +479,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
   fresh.j.reserve(pairs_.size());  // size hint for build_pairs
   build_pairs(p, box, skin, fresh, nt);
   const std::size_t np = fresh.size();
-  // c_n = 2 xi sqrt(m_eff kn) (damping_coefficient), with xi(e_n) computed once.
+  // c_n (pair_damping), with xi(e_n) computed once.
   const double two_xi = 2.0 * damping_ratio(params.en);
   std::vector<double>& cn = rb_cn_;
   cn.resize(np);  // every entry is written below
@@ -491,8 +487,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
   for (std::size_t i = 0; i < n; ++i)
     for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
       const auto j = static_cast<std::size_t>(fresh.j[static_cast<std::size_t>(k)]);
-      const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
-      cn[static_cast<std::size_t>(k)] = two_xi * std::sqrt(m_eff * params.kn);
+      cn[static_cast<std::size_t>(k)] = pair_damping(i, j, two_xi);
     }
   std::vector<double>& delta = rb_delta_;
   std::vector<double>& f = rb_f_;
@@ -524,10 +519,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
   pair_cn_.swap(cn);
   pair_delta_.swap(delta);
   pair_f_.swap(f);
-  // The two buffers of 24 bytes per pair (history, force) are released, the small ones (j, c_n,
-  // overlap: 20 bytes per pair) kept for the next rebuild: held between rebuilds, the large ones
-  // cost ~0.08 KiB per grain of the 1 KiB memory target (peak RSS) for ~0.3 % of the time.
-  std::vector<double>().swap(rb_h_), std::vector<double>().swap(rb_f_);
+  release_large_rebuild_buffers();
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
   box.image_travel = 0;
   ++rebuilds;

@@ -7,6 +7,7 @@
 /// contacts by (particle, wall, feature)). Pair forces are written per pair and reduced onto the
 /// particles in pair order, so a threaded force loop (issue 4) can keep the reduction order and
 /// give bitwise-identical trajectories on any thread count.
+#include <cmath>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -181,6 +182,17 @@ class System {
   void rebuild_if_needed(bool force, bool moved = false);
   /// The partial rebuild of partial_rebuild_max (false: not possible, a full rebuild is needed).
   bool partial_rebuild();
+  /// c_n of the listed pair (i, j) as every rebuild (full or partial) stores it: 2 xi sqrt(m_eff
+  /// kn) (damping_coefficient), two_xi = 2 damping_ratio(e_n) computed once by the caller.
+  double pair_damping(std::size_t i, std::size_t j, double two_xi) const {
+    const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
+    return two_xi * std::sqrt(m_eff * params.kn);
+  }
+  /// After a rebuild's swap: releases the large per-pair buffers of the list before the last
+  /// (history, force: 24 bytes per pair) and keeps the small ones (j, c_n, overlap: 20 bytes per
+  /// pair) for the next rebuild. Held between rebuilds, the large ones cost ~0.08 KiB per grain of
+  /// the 1 KiB memory target (peak RSS) for ~0.3 % of the time.
+  void release_large_rebuild_buffers() { std::vector<double>().swap(rb_h_), std::vector<double>().swap(rb_f_); }
   void check_state() const;
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
