@@ -21,7 +21,7 @@ else()
 endif()
 option(POLYSHEAR_WERROR "Treat compiler warnings as errors" ${_werror_default})
 option(POLYSHEAR_OPENMP "Use OpenMP when it is found" ON)
-option(POLYSHEAR_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
+option(POLYSHEAR_NATIVE "Compile for the build machine's CPU (-march=native; the same bits as the generic build)" ON)
 
 set(POLYSHEAR_WARNINGS -Wall -Wextra -Wpedantic)
 if(POLYSHEAR_WERROR)
@@ -70,6 +70,11 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(polyshear_core PUBLIC OpenMP::OpenMP_CXX)
   target_compile_definitions(polyshear_core PUBLIC POLYSHEAR_HAVE_OPENMP=1)
 endif()
+# Floating point (docs/performance.md, ninth session): no contraction of a * b + c into fused
+# multiply-adds, so that every instruction set gives the same bits (-march=native changes the speed,
+# not the results); sqrt without errno, so that loops with square roots vectorise; OpenMP's simd
+# pragmas also without OpenMP.
+target_compile_options(polyshear_core PUBLIC -ffp-contract=off -fno-math-errno -fopenmp-simd)
 if(POLYSHEAR_NATIVE)
   target_compile_options(polyshear_core PUBLIC -march=native)
 endif()

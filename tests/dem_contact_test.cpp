@@ -3,8 +3,11 @@
 // impulse relations of the linear model in the sticking and the sliding regime.
 #include <doctest/doctest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <random>
 
 #include "polyshear/dem/contact_law.h"
 #include "polyshear/dem/system.h"
@@ -169,5 +172,87 @@ TEST_SUITE("unit/dem") {
     const auto r = oblique(0.5, 0.0, 0.1, 0.5, 0.005, 1e6);
     CHECK(r.vx == 0.5);
     CHECK(r.wy == 0.0);
+  }
+}
+
+// The pair loop evaluates the contacts of a batch with the element-wise law (evaluate_batch,
+// vectorised in the default -march=native build): every lane must carry evaluate()'s bits, so that
+// the trajectory does not depend on the instruction set. The lanes cover the branches of
+// evaluate(): no history, history along the normal (nothing to rotate), sticking and sliding,
+// the dashpot weight between 0 and 1, and lanes of other kinds, which must keep their values.
+namespace {
+template <class Law>
+void check_batch_bitwise(const Law& law, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double dt = 1e-5;
+  ContactBatch b{};
+  ContactKinematics cs[kContactBatch];
+  double hs[kContactBatch][3];
+  for (std::size_t l = 0; l < kContactBatch; ++l) {
+    ContactKinematics& c = cs[l];
+    double nx = u(rng), ny = u(rng), nz = u(rng);
+    const double nn = std::sqrt(nx * nx + ny * ny + nz * nz);
+    c.nx = nx / nn, c.ny = ny / nn, c.nz = nz / nn;
+    c.delta = 1e-5 * (1.0 + u(rng));
+    c.vx = 0.1 * u(rng), c.vy = 0.1 * u(rng), c.vz = 0.1 * u(rng);
+    c.cn = 50.0 * (1.5 + u(rng)), c.vn_damp = 0.1 * u(rng);
+    c.weight = l % 5 == 0 ? 0.5 + 0.5 * u(rng) : 1.0;
+    // The stored spring: zero, along the normal (p2 = 0), small (sticks) or large (slides).
+    const double scale = (l % 4 == 0) ? 0.0 : (l % 4 == 1 ? 1e-7 : 1e-4);
+    double* h = hs[l];
+    if (l % 7 == 3) h[0] = 1e-6 * c.nx, h[1] = 1e-6 * c.ny, h[2] = 1e-6 * c.nz;
+    else h[0] = scale * u(rng), h[1] = scale * u(rng), h[2] = scale * u(rng);
+    b.set(l, c);
+    b.hx[l] = h[0], b.hy[l] = h[1], b.hz[l] = h[2];
+    b.kind[l] = l % 9 == 8 ? 1 : 2;
+    if (b.kind[l] != 2) b.fx[l] = b.fy[l] = b.fz[l] = b.diss[l] = b.cx[l] = b.cy[l] = b.cz[l] = 42.0;
+  }
+  const std::size_t n = kContactBatch - 3;  // the last lanes are not part of the batch
+  for (std::size_t l = n; l < kContactBatch; ++l) b.fx[l] = 7.0;
+  law.evaluate_batch(b, n, dt);
+  int sliding = 0, sticking = 0;
+  auto same = [](double a, double e) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(e); };
+  for (std::size_t l = 0; l < kContactBatch; ++l) {
+    CAPTURE(l);
+    if (l >= n || b.kind[l] != 2) {
+      CHECK(b.fx[l] == (l >= n ? 7.0 : 42.0));
+      if (l < n) CHECK(b.diss[l] == 42.0);
+      if constexpr (Law::kHistory) CHECK(same(b.hx[l], hs[l][0]));
+      continue;
+    }
+    double h[3] = {hs[l][0], hs[l][1], hs[l][2]}, fx, fy, fz, fn, d;
+    law.evaluate(cs[l], dt, h, fx, fy, fz, fn, d);
+    CHECK(same(b.fx[l], fx));
+    CHECK(same(b.fy[l], fy));
+    CHECK(same(b.fz[l], fz));
+    CHECK(same(b.diss[l], d));
+    if constexpr (Law::kHistory) {
+      CHECK(same(b.hx[l], h[0]));
+      CHECK(same(b.hy[l], h[1]));
+      CHECK(same(b.hz[l], h[2]));
+      const ContactKinematics& c = cs[l];
+      CHECK(same(b.cx[l], c.ny * fz - c.nz * fy));
+      CHECK(same(b.cy[l], c.nz * fx - c.nx * fz));
+      CHECK(same(b.cz[l], c.nx * fy - c.ny * fx));
+      const double ht2 = h[0] * h[0] + h[1] * h[1] + h[2] * h[2];
+      (law.kt * std::sqrt(ht2) < law.mu * std::abs(fn) * (1 - 1e-12) ? sticking : sliding) += 1;
+    }
+  }
+  if constexpr (Law::kHistory) {
+    CHECK(sliding > 10);  // both regimes are exercised
+    CHECK(sticking > 10);
+  }
+}
+}  // namespace
+
+TEST_SUITE("dem/contact") {
+  TEST_CASE("the batched contact law gives evaluate()'s bits in every lane (frictional, frictionless)") {
+    ContactParams p;
+    p.kn = 1e5;
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      check_batch_bitwise(FrictionalLaw(p), seed);
+      check_batch_bitwise(FrictionlessLaw(p), seed);
+    }
   }
 }

@@ -15,6 +15,7 @@
 /// time is the analytic t_c below (REFERENCES.md). The Coulomb cap uses |F_n|.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 
 namespace polyshear::dem {
@@ -52,6 +53,32 @@ struct ContactKinematics {
   double cn;          ///< normal damping coefficient of this pair (kg/s)
   double vn_damp;     ///< normal relative speed for the dashpot, at the force's time (m/s)
   double weight = 1;  ///< sub-step weight of the dashpot at the contact boundary (see below)
+};
+
+/// Lanes of ContactBatch (the pair loop's batch of kept pairs, System::pair_block).
+inline constexpr std::size_t kContactBatch = 128;
+
+/// A batch of pairs in structure-of-arrays layout, for the element-wise (vectorised) contact law
+/// (evaluate_batch): per lane the fields of ContactKinematics, the tangential history h (laws
+/// with history; updated in place), the kind of the pair (2 = contact: the law's lanes; the pair
+/// loop's PairEval kinds) and the results: force on i, n x f (laws with history) and the energy
+/// dissipated in the step.
+struct ContactBatch {
+  alignas(64) double delta[kContactBatch];
+  alignas(64) double nx[kContactBatch], ny[kContactBatch], nz[kContactBatch];
+  alignas(64) double vx[kContactBatch], vy[kContactBatch], vz[kContactBatch];
+  alignas(64) double cn[kContactBatch], vn_damp[kContactBatch], weight[kContactBatch];
+  alignas(64) double hx[kContactBatch], hy[kContactBatch], hz[kContactBatch];
+  alignas(64) double fx[kContactBatch], fy[kContactBatch], fz[kContactBatch];
+  alignas(64) double cx[kContactBatch], cy[kContactBatch], cz[kContactBatch];
+  alignas(64) double diss[kContactBatch];
+  alignas(64) int kind[kContactBatch];
+  /// Stores the kinematics c of lane l.
+  void set(std::size_t l, const ContactKinematics& c) {
+    delta[l] = c.delta, nx[l] = c.nx, ny[l] = c.ny, nz[l] = c.nz;
+    vx[l] = c.vx, vy[l] = c.vy, vz[l] = c.vz;
+    cn[l] = c.cn, vn_damp[l] = c.vn_damp, weight[l] = c.weight;
+  }
 };
 
 /// Velocity of the dashpot. Velocity Verlet knows, when it evaluates the force at t + dt, only
@@ -148,6 +175,71 @@ struct FrictionalLaw {
     fz = -fn * c.nz + ftz;
     fn_out = fn;
   }
+
+  /// evaluate() on the lanes [0, n) of b whose kind is 2, element-wise so that it vectorises:
+  /// every branch of evaluate() is a select between the values both sides compute with the same
+  /// operations, so every lane gets evaluate()'s bits (tests/dem_contact_test.cpp). Also sets
+  /// n x f (cx, cy, cz). Lanes of other kinds keep their results and history.
+  ///
+  /// Built for a CPU with 256- or 512-bit vectors (POLYSHEAR_NATIVE, the default) this is 1.3x
+  /// faster for the whole step than the scalar law (docs/performance.md, ninth session); with
+  /// SSE2 only (two lanes, both sides of every select computed) it was 7-9 % slower, so that
+  /// build evaluates lane by lane.
+  void evaluate_batch(ContactBatch& b, std::size_t n, double dt) const {
+#if !defined(__AVX2__)
+    for (std::size_t l = 0; l < n; ++l) {
+      if (b.kind[l] != 2) continue;
+      ContactKinematics c;
+      c.delta = b.delta[l], c.nx = b.nx[l], c.ny = b.ny[l], c.nz = b.nz[l];
+      c.vx = b.vx[l], c.vy = b.vy[l], c.vz = b.vz[l];
+      c.cn = b.cn[l], c.vn_damp = b.vn_damp[l], c.weight = b.weight[l];
+      double h[3] = {b.hx[l], b.hy[l], b.hz[l]}, fx, fy, fz, fn;
+      evaluate(c, dt, h, fx, fy, fz, fn, b.diss[l]);
+      b.hx[l] = h[0], b.hy[l] = h[1], b.hz[l] = h[2];
+      b.fx[l] = fx, b.fy[l] = fy, b.fz[l] = fz;
+      b.cx[l] = c.ny * fz - c.nz * fy, b.cy[l] = c.nz * fx - c.nx * fz, b.cz[l] = c.nx * fy - c.ny * fx;
+    }
+#else
+    const double kn_ = kn, kt_ = kt, mu_ = mu;
+#pragma omp simd
+    for (std::size_t l = 0; l < n; ++l) {
+      const double nx = b.nx[l], ny = b.ny[l], nz = b.nz[l], vx = b.vx[l], vy = b.vy[l], vz = b.vz[l];
+      const double wc = b.weight[l] * b.cn[l], vd = b.vn_damp[l];
+      const double vn = vx * nx + vy * ny + vz * nz;
+      const double fn = kn_ * b.delta[l] + wc * vd;
+      const double tvx = vx - vn * nx, tvy = vy - vn * ny, tvz = vz - vn * nz;
+      const double h0x = b.hx[l], h0y = b.hy[l], h0z = b.hz[l];
+      const double h2 = h0x * h0x + h0y * h0y + h0z * h0z;
+      const double hn = h0x * nx + h0y * ny + h0z * nz;
+      const double rx = h0x - hn * nx, ry = h0y - hn * ny, rz = h0z - hn * nz;
+      const double p2 = rx * rx + ry * ry + rz * rz;
+      const bool rot = h2 > 0, scale = rot && p2 > 0;
+      const double sr = std::sqrt(h2 / p2);
+      const double hox = rot ? (scale ? rx * sr : rx) : h0x;
+      const double hoy = rot ? (scale ? ry * sr : ry) : h0y;
+      const double hoz = rot ? (scale ? rz * sr : rz) : h0z;
+      const double hsx = hox + tvx * dt, hsy = hoy + tvy * dt, hsz = hoz + tvz * dt;
+      const double ftx = -kt_ * hsx, fty = -kt_ * hsy, ftz = -kt_ * hsz;
+      const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+      const double cap = mu_ * std::abs(fn);
+      const double d0 = wc * vd * vd * dt;
+      const bool slide = ft2 > cap * cap;
+      const double ss = ft2 > 0 ? cap / std::sqrt(ft2) : 0.0;
+      const double ho_dot = hox * hsx + hoy * hsy + hoz * hsz, hs2 = hsx * hsx + hsy * hsy + hsz * hsz;
+      const double ds = d0 + 0.5 * kt_ * (1 - ss) * (ho_dot + ss * hs2);
+      const double gx = slide ? ftx * ss : ftx, gy = slide ? fty * ss : fty, gz = slide ? ftz * ss : ftz;
+      const double hx = slide ? -gx / kt_ : hsx, hy = slide ? -gy / kt_ : hsy, hz = slide ? -gz / kt_ : hsz;
+      const double fx = -fn * nx + gx, fy = -fn * ny + gy, fz = -fn * nz + gz;
+      const bool on = b.kind[l] == 2;
+      b.hx[l] = on ? hx : h0x, b.hy[l] = on ? hy : h0y, b.hz[l] = on ? hz : h0z;
+      b.fx[l] = on ? fx : b.fx[l], b.fy[l] = on ? fy : b.fy[l], b.fz[l] = on ? fz : b.fz[l];
+      b.cx[l] = on ? ny * fz - nz * fy : b.cx[l];
+      b.cy[l] = on ? nz * fx - nx * fz : b.cy[l];
+      b.cz[l] = on ? nx * fy - ny * fx : b.cz[l];
+      b.diss[l] = on ? (slide ? ds : d0) : b.diss[l];
+    }
+#endif
+  }
 };
 
 /// Frictionless variant (mu_p = 0): normal spring-dashpot only, no history.
@@ -163,6 +255,21 @@ struct FrictionlessLaw {
     diss = c.weight * c.cn * c.vn_damp * c.vn_damp * dt;
     fx = -fn * c.nx, fy = -fn * c.ny, fz = -fn * c.nz;
     fn_out = fn;
+  }
+
+  /// evaluate() on the lanes [0, n) of b whose kind is 2, element-wise (as FrictionalLaw's).
+  void evaluate_batch(ContactBatch& b, std::size_t n, double dt) const {
+    const double kn_ = kn;
+#pragma omp simd
+    for (std::size_t l = 0; l < n; ++l) {
+      const double wc = b.weight[l] * b.cn[l], vd = b.vn_damp[l];
+      const double fn = kn_ * b.delta[l] + wc * vd;
+      const double d = wc * vd * vd * dt;
+      const bool on = b.kind[l] == 2;
+      b.fx[l] = on ? -fn * b.nx[l] : b.fx[l], b.fy[l] = on ? -fn * b.ny[l] : b.fy[l];
+      b.fz[l] = on ? -fn * b.nz[l] : b.fz[l];
+      b.diss[l] = on ? d : b.diss[l];
+    }
   }
 };
 

@@ -226,17 +226,16 @@ struct PairEval {
   double diss;        // energy dissipated in the step (J)
 };
 
-/// A kept pair between the stages of the pair loop (System::pair_block): its kinematics, its
-/// result, the radius of j and, for a cross pair, its receiving entry (-1 otherwise).
-struct Staged {
-  ContactKinematics c;
-  PairEval o;
-  double rj;
-  int entry;
+/// The kept pairs of a batch between the stages of the pair loop (System::pair_block): their
+/// kinematics, history and results (ContactBatch), the radius of j and, for a cross pair, its
+/// receiving entry (-1 otherwise).
+struct Staged : ContactBatch {
+  alignas(64) double rj[kContactBatch];
+  alignas(64) int entry[kContactBatch];
 };
 /// Pairs per batch of the staged pair loop (~22 kB of records, in L1; 128 was 1-3 % faster than
 /// 64 at 20000 grains in 8 of 10 interleaved rounds, 256 no better).
-constexpr std::size_t kBatch = 128;
+constexpr std::size_t kBatch = kContactBatch;
 
 /// Energy 0.5 kt |h|^2 (J) of a tangential spring of stiffness kt stretched by h (m).
 inline double spring_energy(double kt, const double* h) {
@@ -898,7 +897,7 @@ void System::pair_block(const Law& law, std::size_t b) {
   // pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
   // order, each grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
-  Staged st[kBatch];
+  Staged st{};  // zeroed: the law reads every lane of a batch (other kinds keep their values)
   auto rows = [&](auto cross_pairs) {
     constexpr bool kCross = decltype(cross_pairs)::value;
     std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
@@ -936,66 +935,76 @@ void System::pair_block(const Law& law, std::size_t b) {
       }
       // The kept pairs in batches of kBatch, in three stages: geometry (every pair of the batch,
       // independent iterations, so that the square roots and divisions of consecutive pairs
-      // overlap), the contact law (the contacts of the batch, likewise), then in pair order the
-      // sums onto the grains, the pair records and the dissipation.
+      // overlap; the contacts' kinematics and history go into the batch's arrays), the contact
+      // law on the whole batch, element-wise (Law::evaluate_batch: vectorised, evaluate()'s bits
+      // in every lane), then in pair order the sums onto the grains, the pair records, the
+      // history and the dissipation.
       double part = 0;
       for (std::size_t c0b = 0; c0b < nc; c0b += kBatch) {
         const std::size_t nbt = std::min(nc - c0b, kBatch);
-        Staged* const ST = st;
+        Staged& B = st;
         for (std::size_t c = 0; c < nbt; ++c) {
-          Staged& r = ST[c];
           const auto k = static_cast<std::size_t>(CA[c0b + c].k);
           const auto i = static_cast<std::size_t>(CA[c0b + c].i);
           const auto j = static_cast<std::size_t>(PJ[k]);
           const bool cross = kCross && j >= b1;
           const Ghost* const gj = cross ? &GH[XO[xq].slot] : nullptr;
-          r.entry = cross ? XO[xq].entry : -1;
+          B.entry[c] = cross ? XO[xq].entry : -1;
           if (cross) ++xq;
           const PackedGrain& pj = cross ? gj->g : PK[j];
-          r.rj = pj.r;
-          pair_geometry(g, PK[i], pj, PV[i], cross ? gj->v : PV[j], CN[k], r.c, r.o);
+          B.rj[c] = pj.r;
+          ContactKinematics ck;
+          PairEval o;
+          pair_geometry(g, PK[i], pj, PV[i], cross ? gj->v : PV[j], CN[k], ck, o);
+          B.kind[c] = o.kind;
+          if (o.kind == 1) {
+            B.fx[c] = o.fx, B.fy[c] = o.fy, B.fz[c] = o.fz, B.diss[c] = o.diss;
+          } else if (o.kind == 2) {
+            B.set(c, ck);
+            if constexpr (Law::kHistory) B.hx[c] = HI[3 * k], B.hy[c] = HI[3 * k + 1], B.hz[c] = HI[3 * k + 2];
+          }
         }
+        law.evaluate_batch(B, nbt, g.dt);
         for (std::size_t c = 0; c < nbt; ++c) {
-          Staged& r = ST[c];
-          if (r.o.kind == 2) pair_law(law, g.dt, r.c, Law::kHistory ? &HI[3 * static_cast<std::size_t>(CA[c0b + c].k)] : nullptr, r.o);
-        }
-        for (std::size_t c = 0; c < nbt; ++c) {
-          const Staged& r = ST[c];
-          const PairEval& o = r.o;
+          const int kind = B.kind[c];
           const auto k = static_cast<std::size_t>(CA[c0b + c].k);
           const auto i = static_cast<std::size_t>(CA[c0b + c].i);
           const auto j = static_cast<std::size_t>(PJ[k]);
-          const bool cross = kCross && r.entry >= 0;
-          if (o.kind == 0) {
+          const bool cross = kCross && B.entry[c] >= 0;
+          if (kind == 0) {
             const double rel = clear(k);
             if (rel != 0) part += rel;
           } else {
+            const double fx = B.fx[c], fy = B.fy[c], fz = B.fz[c];
             // Energy dissipated in the step: the law's, plus the spring of a contact that has
             // just opened (kind 1 after a contact).
-            part += o.kind == 1 && PD[k] > 0 ? o.diss + released(k) : o.diss;
-            FX[i] += o.fx, FY[i] += o.fy, FZ[i] += o.fz;
-            if (!cross) FX[j] -= o.fx, FY[j] -= o.fy, FZ[j] -= o.fz;
-            PF[3 * k] = o.fx, PF[3 * k + 1] = o.fy, PF[3 * k + 2] = o.fz;
-            if (o.kind == 1) {
+            part += kind == 1 && PD[k] > 0 ? B.diss[c] + released(k) : B.diss[c];
+            FX[i] += fx, FY[i] += fy, FZ[i] += fz;
+            if (!cross) FX[j] -= fx, FY[j] -= fy, FZ[j] -= fz;
+            PF[3 * k] = fx, PF[3 * k + 1] = fy, PF[3 * k + 2] = fz;
+            if (kind == 1) {
               PD[k] = -1;  // marks a force without contact (reduced, never exported)
               if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
             } else {
-              PD[k] = o.delta;
+              const double delta = B.delta[c];
+              PD[k] = delta;
               const double ri = R[i];
               if constexpr (Law::kHistory) {
-                const double ai = ri - 0.5 * o.delta;
-                TX[i] += ai * o.cx, TY[i] += ai * o.cy, TZ[i] += ai * o.cz;
+                HI[3 * k] = B.hx[c], HI[3 * k + 1] = B.hy[c], HI[3 * k + 2] = B.hz[c];
+                const double cx = B.cx[c], cy = B.cy[c], cz = B.cz[c];
+                const double ai = ri - 0.5 * delta;
+                TX[i] += ai * cx, TY[i] += ai * cy, TZ[i] += ai * cz;
                 if (!cross) {
-                  const double aj = R[j] - 0.5 * o.delta;
-                  TX[j] += aj * o.cx, TY[j] += aj * o.cy, TZ[j] += aj * o.cz;
+                  const double aj = R[j] - 0.5 * delta;
+                  TX[j] += aj * cx, TY[j] += aj * cy, TZ[j] += aj * cz;
                 }
               }
-              if (o.delta > kMaxOverlapFraction * std::min(ri, r.rj)) my_fail = std::min(my_fail, k);
+              if (delta > kMaxOverlapFraction * std::min(ri, B.rj[c])) my_fail = std::min(my_fail, k);
             }
           }
           if (cross) {
             if constexpr (Law::kHistory) {
-              const std::size_t w = 3 * static_cast<std::size_t>(r.entry);
+              const std::size_t w = 3 * static_cast<std::size_t>(B.entry[c]);
               XW[w] = HI[3 * k], XW[w + 1] = HI[3 * k + 1], XW[w + 2] = HI[3 * k + 2];
             }
           }
@@ -1269,31 +1278,58 @@ void System::step_impl(const Law& law) {
       const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
       Top2 top;  // the two largest squared displacements
       double vm = 0;
-      // In chunks of kChunk grains, so that the drift reads what the kick has just written.
+      // In chunks of kChunk grains, so that the drift reads what the kick has just written. Four
+      // passes per chunk, each grain's operations those of one pass in grain order (the same
+      // bits): (1) the new positions, element-wise (vectorised), flagging a chunk in which a grain
+      // leaves the wrap's fast path; (2) only then, the wrap of every grain of the chunk (for a
+      // grain inside the box it changes nothing, as Box::wrap1's fast path); (3) the displacements
+      // since the list references and the packed records, element-wise; (4) the two largest
+      // displacements and the largest speed, in grain order.
+      const double wlx = 0.999999 * lx, wly = 0.999999 * ly;
+      const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
+      const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
+      const double pzf = pz ? 1.0 : 0.0;
+      alignas(64) double D2[kChunk], V1[kChunk];
       for (std::size_t b = t; b < nb; b += team)
         for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
         const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
         half_kick(p, h, c0, c1, fox_, foy_, foz_);
+        int out = 0;
+#pragma omp simd reduction(| : out)
         for (std::size_t i = c0; i < c1; ++i) {
-          double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
-          if (bx.lees_edwards) {
-            // Crossing z: re-enters shifted by the image offset with vx changed by the image
-            // velocity; its list reference moves with it, so x - XR stays the true displacement.
-            const int k = bx.wrap_le(x, y, z);
-            if (k != 0) {
-              VX[i] -= k * bx.le_velocity;
-              double xr = XR[i] - k * bx.le_offset;
-              Box::wrap1(xr, lx);
-              XR[i] = xr, ZR[i] -= k * lz;
-            }
-          } else {
-            bx.wrap(x, y, z);
-          }
+          const double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
           PX[i] = x, PY[i] = y, PZ[i] = z;
-          const double dx = near_image(x - XR[i], lx, hx, true);
-          const double dy = near_image(y - YR[i], ly, hy, true);
-          const double dz = near_image(z - ZR[i], lz, hz, pz);
-          top.add(dx * dx + dy * dy + dz * dz);
+          out |= ((x >= 0) & (x < wlx) & (y >= 0) & (y < wly) & (z >= zmin) & (z < wlz)) ? 0 : 1;
+        }
+        if (out) {
+          for (std::size_t i = c0; i < c1; ++i) {
+            double x = PX[i], y = PY[i], z = PZ[i];
+            if (bx.lees_edwards) {
+              // Crossing z: re-enters shifted by the image offset with vx changed by the image
+              // velocity; its list reference moves with it, so x - XR stays the true displacement.
+              const int k = bx.wrap_le(x, y, z);
+              if (k != 0) {
+                VX[i] -= k * bx.le_velocity;
+                double xr = XR[i] - k * bx.le_offset;
+                Box::wrap1(xr, lx);
+                XR[i] = xr, ZR[i] -= k * lz;
+              }
+            } else {
+              bx.wrap(x, y, z);
+            }
+            PX[i] = x, PY[i] = y, PZ[i] = z;
+          }
+        }
+        // The minimum image without branches, as in the pair loop's first pass (it may differ
+        // from near_image only in the sign of a zero, which the square does not see).
+#pragma omp simd
+        for (std::size_t i = c0; i < c1; ++i) {
+          const double x = PX[i], y = PY[i], z = PZ[i];
+          const double ex = x - XR[i], ey = y - YR[i], ez = z - ZR[i];
+          const double dx = ex - (ex > hx ? lx : 0.0) + (ex < -hx ? lx : 0.0);
+          const double dy = ey - (ey > hy ? ly : 0.0) + (ey < -hy ? ly : 0.0);
+          const double dz = ez - (ez > hz ? lz * pzf : 0.0) + (ez < -hz ? lz * pzf : 0.0);
+          D2[i - c0] = dx * dx + dy * dy + dz * dz;
           const double im = 0.5 * step * IM[i];
           PackedGrain& q = PK[i];
           q.x = x, q.y = y, q.z = z, q.r = RA[i];
@@ -1302,8 +1338,9 @@ void System::step_impl(const Law& law) {
           q.vz = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
           PackedVelocity& u = PV[i];
           u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
-          vm = std::max(vm, std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]));
+          V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
         }
+        for (std::size_t i = 0; i < c1 - c0; ++i) top.add(D2[i]), vm = std::max(vm, V1[i]);
       }
       slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm;
       if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
