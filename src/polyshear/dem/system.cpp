@@ -1,6 +1,7 @@
 #include "polyshear/dem/system.h"
 
 #include <algorithm>
+#include <climits>
 #include <chrono>
 #include <cmath>
 #include <atomic>
@@ -236,6 +237,8 @@ struct Staged : ContactBatch {
 /// Pairs per batch of the staged pair loop (~22 kB of records, in L1; 128 was 1-3 % faster than
 /// 64 at 20000 grains in 8 of 10 interleaved rounds, 256 no better).
 constexpr std::size_t kBatch = kContactBatch;
+/// Pairs per slice of the pair loop's first pass (System::pair_block).
+constexpr std::size_t kSlice = 256;
 
 /// Energy 0.5 kt |h|^2 (J) of a tangential spring of stiffness kt stretched by h (m).
 inline double spring_energy(double kt, const double* h) {
@@ -908,30 +911,36 @@ void System::pair_block(const Law& law, std::size_t b) {
       // One flat loop over the chunk's pairs (the rows are short: a loop per row costs a
       // mispredicted exit per row). The minimum image without branches: it may differ from
       // near_image only in the sign of a zero, which r2 does not see.
-      const double pz = g.pz ? 1.0 : 0.0;
-      int kk = PS[c0];
-      const int k_end = PS[c1];
-      for (; kk < k_end; ++kk) {
-        const auto k = static_cast<std::size_t>(kk);
-        const auto i = static_cast<std::size_t>(PI[k]);
-        const auto j = static_cast<std::size_t>(PJ[k]);
-        bool keep;
-        if (kCross && j >= b1) {
-          keep = true;
-        } else {
+      // In slices of kSlice pairs: the decisions element-wise (vectorised, with gathers of the
+      // packed records), then the kept pairs in pair order.
+      const double pz = g.pz ? 1.0 : 0.0, hlx = g.hlx, hly = g.hly, hlz = g.hlz;
+      const double lx = g.lx, ly = g.ly, lzp = g.lz * pz, gdt = g.dt;
+      const bool le = g.le;
+      const auto lim = static_cast<int>(kCross ? b1 : static_cast<std::size_t>(INT_MAX));
+      for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
+        const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
+        int KF[kSlice];
+#pragma omp simd
+        for (int kk = s0; kk < s1; ++kk) {
+          const int i = PI[kk], j = PJ[kk];
           const PackedGrain& pi = PK[i];
           const PackedGrain& pj = PK[j];
           const double ddx = pj.x - pi.x, ddy = pj.y - pi.y, dzr = pj.z - pi.z;
-          const double dx = ddx - (ddx > g.hlx ? g.lx : 0.0) + (ddx < -g.hlx ? g.lx : 0.0);
-          const double dy = ddy - (ddy > g.hly ? g.ly : 0.0) + (ddy < -g.hly ? g.ly : 0.0);
-          const double dz = dzr - (dzr > g.hlz ? g.lz * pz : 0.0) + (dzr < -g.hlz ? g.lz * pz : 0.0);
+          const double dx = ddx - (ddx > hlx ? lx : 0.0) + (ddx < -hlx ? lx : 0.0);
+          const double dy = ddy - (ddy > hly ? ly : 0.0) + (ddy < -hly ? ly : 0.0);
+          const double dz = dzr - (dzr > hlz ? lzp : 0.0) + (dzr < -hlz ? lzp : 0.0);
           const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
           const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
-          const double reach = sr + g.dt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
-          keep = !(r2 > reach * reach * reach_tol) | (PD[k] != 0) | (g.le & ((dzr > g.hlz) | (dzr < -g.hlz)));
+          const double reach = sr + gdt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
+          // (a cross pair, j beyond the block, is always kept)
+          const bool keep = !(r2 > reach * reach * reach_tol) | (PD[kk] != 0) |
+                            (le & ((dzr > hlz) | (dzr < -hlz))) | (j >= lim);
+          KF[kk - s0] = keep ? 1 : 0;
         }
-        CA[nc] = {kk, static_cast<int>(i)};
-        nc += keep ? 1 : 0;
+        for (int kk = s0; kk < s1; ++kk) {
+          CA[nc] = {kk, PI[kk]};
+          nc += static_cast<std::size_t>(KF[kk - s0]);
+        }
       }
       // The kept pairs in batches of kBatch, in three stages: geometry (every pair of the batch,
       // independent iterations, so that the square roots and divisions of consecutive pairs
