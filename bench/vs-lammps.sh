@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The one-thread ratio to LAMMPS in interleaved rounds (issue 4; docs/performance.md, ninth
+# session). run-bench.sh times LAMMPS's repeats first and shear-sim's after them, minutes apart;
+# on this VM the speed of both drifts by 10-30 % between minutes, so one invocation's ratio moved
+# by 0.1-0.3. Here every round runs LAMMPS and then each shear-sim binary on the same workload,
+# back to back, and the ratio is taken per round (median and range over the rounds).
+#
+# Usage: bench/vs-lammps.sh WORKDIR SHEAR_SIM ...   (WORKDIR: a run-bench.sh work directory with
+#        the packings poly-le<N>.ckpt and lammps/poly<5k|20k>.rst; make them once with run-bench.sh)
+# Environment: NS ["5000 20000"], ROUNDS [5], PS [2e7] (particle-steps per run, as run-bench.sh),
+#   AUTOGROUP_NICE (as in run-bench.sh; with setsid -w).
+# Output: per round and N the wall ns per particle-step of LAMMPS and of every binary and the
+# ratio LAMMPS / shear-sim (> 1: shear-sim is faster), then the median and range per binary.
+set -euo pipefail
+if [ -n "${AUTOGROUP_NICE:-}" ]; then
+  echo "$AUTOGROUP_NICE" >/proc/self/autogroup || { echo "vs-lammps: cannot set the autogroup nice" >&2; exit 1; }
+fi
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+[ $# -ge 2 ] || { echo "usage: bench/vs-lammps.sh WORKDIR SHEAR_SIM ..." >&2; exit 2; }
+WORK=$(cd "$1" && pwd); shift
+NS=${NS:-"5000 20000"}
+ROUNDS=${ROUNDS:-5}
+PS=${PS:-2e7}
+HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+ANCHOR=${ANCHOR:-$HERE/../../shared/anchors/lammps}
+[ -d "$ANCHOR" ] || ANCHOR=/work/shared/anchors/lammps
+command -v lmp >/dev/null || { echo "vs-lammps: lmp not found (bench/run-bench.sh installs the lammps package)" >&2; exit 1; }
+for n in $NS; do
+  name=$([ "$n" = 5000 ] && echo poly5k || echo poly20k)
+  [ -s "$WORK/lammps/$name.rst" ] && [ -s "$WORK/poly-le$n.ckpt" ] ||
+    { echo "vs-lammps: $WORK lacks lammps/$name.rst or poly-le$n.ckpt (run bench/run-bench.sh $WORK first)" >&2; exit 2; }
+done
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+printf "%-5s %6s %10s" round N lammps
+for b in "$@"; do printf " %10s %6s" "$(basename "$(dirname "$(dirname "$b")")")" ratio; done
+printf "\n"
+for r in $(seq 1 "$ROUNDS"); do
+  for n in $NS; do
+    name=$([ "$n" = 5000 ] && echo poly5k || echo poly20k)
+    steps=$(awk -v p="$PS" -v n="$n" 'BEGIN {s = int(p / n); if (s < 500) s = 500; print s}')
+    (cd "$WORK/lammps" && lmp -in "$ANCHOR/in.bench" -var idir "$ANCHOR" -var variant poly -var rst "$name.rst" \
+      -var neq 100 -var nrun "$steps" -var nthermo "$steps" -log "$tmp/l.log" -screen none)
+    loop=$(grep '^Loop time' "$tmp/l.log" | tail -1 | awk '{print $4}')
+    lns=$(awk -v n="$n" -v s="$steps" -v t="$loop" 'BEGIN {printf "%.2f", 1e9 * t / (n * s)}')
+    printf "%-5s %6s %10s" "$r" "$n" "$lns"
+    for b in "$@"; do
+      "$b" --resume "$WORK/poly-le$n.ckpt" --any-version --threads 1 --quiet --tsv >/dev/null 2>"$tmp/o.err"
+      ns=$(grep 'shear:' "$tmp/o.err" | sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/')
+      printf " %10s %6.2f" "$ns" "$(awk -v a="$lns" -v b="$ns" 'BEGIN {print a / b}')"
+      echo "$n $b $(awk -v a="$lns" -v b="$ns" 'BEGIN {print a / b}')" >>"$tmp/ratios"
+    done
+    printf "\n"
+  done
+done
+echo "# ratio LAMMPS / shear-sim (wall ns per particle-step of the same round): median [min, max]"
+for n in $NS; do
+  for b in "$@"; do
+    awk -v n="$n" -v b="$b" '$1 == n && $2 == b {print $3}' "$tmp/ratios" | sort -g |
+      awk -v n="$n" -v b="$b" '{a[NR] = $1} END {m = NR % 2 ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2;
+        printf "# N = %s  %s: %.2f [%.2f, %.2f] over %d rounds\n", n, b, m, a[1], a[NR], NR}'
+  done
+done
+echo "# load average: $(cut -d' ' -f1-3 /proc/loadavg); $(cat /proc/self/autogroup 2>/dev/null)"
