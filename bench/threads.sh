@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# The two-thread speed-up against what the machine's two CPUs give at the same minute (issue 4;
+# docs/performance.md, ninth session). On this VM the two vCPUs do not run at the same speed: a
+# one-thread run pinned to CPU 1 took 53-70 ns per particle-step where CPU 0 took 47-48 in the same
+# minutes (the host shares their cores with other work), and the ratio changes from minute to
+# minute. A two-thread run can at best do the work of both CPUs at their own speeds, so every round
+# runs, back to back: one thread pinned to CPU 0, one thread pinned to CPU 1, two threads
+# (unpinned), and reports
+#   speed-up     = t(1 thread, faster CPU) / t(2 threads)   (the issue's "x the one-thread throughput")
+#   ceiling      = t(faster) / t_ideal, t_ideal = 1 / (1/t_0 + 1/t_1)   (both CPUs busy, perfect balance)
+#   efficiency   = t_ideal / t(2 threads)
+# and the medians over the rounds. The series of the two-thread run must equal the one-thread one
+# (md5 of the TSV).
+#
+# Usage: bench/threads.sh WORKDIR SHEAR_SIM   (WORKDIR: a run-bench.sh work directory with the packings
+#        poly-le<N>.ckpt)
+# Environment: NS ["20000"], ROUNDS [7], AUTOGROUP_NICE (as in run-bench.sh; with setsid -w).
+set -euo pipefail
+if [ -n "${AUTOGROUP_NICE:-}" ]; then
+  echo "$AUTOGROUP_NICE" >/proc/self/autogroup || { echo "threads: cannot set the autogroup nice" >&2; exit 1; }
+fi
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
+[ $# -eq 2 ] || { echo "usage: bench/threads.sh WORKDIR SHEAR_SIM" >&2; exit 2; }
+WORK=$(cd "$1" && pwd)
+SIM=$2
+NS=${NS:-"20000"}
+ROUNDS=${ROUNDS:-7}
+command -v taskset >/dev/null || { echo "threads: taskset (util-linux) is required" >&2; exit 1; }
+[ "$(nproc)" -ge 2 ] || { echo "threads: needs two CPUs" >&2; exit 1; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+run() {  # N threads [cpu] -> wall ns per particle-step; the TSV in $tmp/o<threads>.tsv
+  local pin=()
+  [ -n "${3:-}" ] && pin=(taskset -c "$3")
+  "${pin[@]}" "$SIM" --resume "$WORK/poly-le$1.ckpt" --any-version --threads "$2" --quiet --tsv >"$tmp/o$2.tsv" 2>"$tmp/o.err"
+  grep 'shear:' "$tmp/o.err" | sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/'
+}
+printf "%-5s %6s %9s %9s %9s %9s %8s %11s %s\n" round N "1thr cpu0" "1thr cpu1" "2thr" speed-up ceiling efficiency "md5 2thr = 1thr"
+for n in $NS; do
+  [ -s "$WORK/poly-le$n.ckpt" ] || { echo "threads: $WORK/poly-le$n.ckpt missing (run bench/run-bench.sh $WORK first)" >&2; exit 2; }
+  for r in $(seq 1 "$ROUNDS"); do
+    a=$(run "$n" 1 0); b=$(run "$n" 1 1); c=$(run "$n" 2)
+    same=$(cmp -s "$tmp/o1.tsv" "$tmp/o2.tsv" && echo yes || echo NO)
+    awk -v r="$r" -v n="$n" -v a="$a" -v b="$b" -v c="$c" -v s="$same" 'BEGIN {
+      f = a < b ? a : b; ti = 1 / (1 / a + 1 / b);
+      printf "%-5s %6s %9.2f %9.2f %9.2f %9.2f %8.2f %11.2f %s\n", r, n, a, b, c, f / c, f / ti, ti / c, s }' | tee -a "$tmp/rows"
+  done
+done
+for n in $NS; do
+  for col in 6 7 8; do
+    awk -v n="$n" '$2 == n' "$tmp/rows" | awk -v c="$col" '{print $c}' | sort -g |
+      awk -v n="$n" -v c="$col" 'BEGIN {split("speed-up ceiling efficiency", nm, " ")}
+        {a[NR] = $1} END {m = NR % 2 ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2;
+        printf "# N = %s  %-10s median %.2f [%.2f, %.2f]\n", n, nm[c - 5], m, a[1], a[NR]}'
+  done
+done
+echo "# load average: $(cut -d' ' -f1-3 /proc/loadavg); $(cat /proc/self/autogroup 2>/dev/null)"
