@@ -1298,7 +1298,7 @@ void System::step_impl(const Law& law) {
       const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
       const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
       const double pzf = pz ? 1.0 : 0.0;
-      alignas(64) double D2[kChunk], V1[kChunk];
+      alignas(64) double D2[kChunk], V1[kChunk], QX[kChunk], QY[kChunk], QZ[kChunk];
       for (std::size_t b = t; b < nb; b += team)
         for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
         const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
@@ -1340,14 +1340,19 @@ void System::step_impl(const Law& law) {
           const double dz = ez - (ez > hz ? lz * pzf : 0.0) + (ez < -hz ? lz * pzf : 0.0);
           D2[i - c0] = dx * dx + dy * dy + dz * dz;
           const double im = 0.5 * step * IM[i];
+          QX[i - c0] = dashpot_velocity(VX[i], im, FX[i], OX[i]);
+          QY[i - c0] = dashpot_velocity(VY[i], im, FY[i], OY[i]);
+          QZ[i - c0] = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
+          V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
+        }
+        // The packed records, one grain at a time (whole records, sequential stores: an
+        // element-wise loop would scatter every field).
+        for (std::size_t i = c0; i < c1; ++i) {
           PackedGrain& q = PK[i];
-          q.x = x, q.y = y, q.z = z, q.r = RA[i];
-          q.vx = dashpot_velocity(VX[i], im, FX[i], OX[i]);
-          q.vy = dashpot_velocity(VY[i], im, FY[i], OY[i]);
-          q.vz = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
+          q.x = PX[i], q.y = PY[i], q.z = PZ[i], q.r = RA[i];
+          q.vx = QX[i - c0], q.vy = QY[i - c0], q.vz = QZ[i - c0];
           PackedVelocity& u = PV[i];
           u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
-          V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
         }
         for (std::size_t i = 0; i < c1 - c0; ++i) top.add(D2[i]), vm = std::max(vm, V1[i]);
       }
