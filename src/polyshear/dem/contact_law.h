@@ -79,6 +79,14 @@ struct ContactBatch {
     vx[l] = c.vx, vy[l] = c.vy, vz[l] = c.vz;
     cn[l] = c.cn, vn_damp[l] = c.vn_damp, weight[l] = c.weight;
   }
+  /// The kinematics of lane l (the inverse of set).
+  ContactKinematics get(std::size_t l) const {
+    ContactKinematics c;
+    c.delta = delta[l], c.nx = nx[l], c.ny = ny[l], c.nz = nz[l];
+    c.vx = vx[l], c.vy = vy[l], c.vz = vz[l];
+    c.cn = cn[l], c.vn_damp = vn_damp[l], c.weight = weight[l];
+    return c;
+  }
 };
 
 /// Velocity of the dashpot. Velocity Verlet knows, when it evaluates the force at t + dt, only
@@ -189,10 +197,7 @@ struct FrictionalLaw {
 #if !defined(__AVX2__)
     for (std::size_t l = 0; l < n; ++l) {
       if (b.kind[l] != 2) continue;
-      ContactKinematics c;
-      c.delta = b.delta[l], c.nx = b.nx[l], c.ny = b.ny[l], c.nz = b.nz[l];
-      c.vx = b.vx[l], c.vy = b.vy[l], c.vz = b.vz[l];
-      c.cn = b.cn[l], c.vn_damp = b.vn_damp[l], c.weight = b.weight[l];
+      const ContactKinematics c = b.get(l);
       double h[3] = {b.hx[l], b.hy[l], b.hz[l]}, fx, fy, fz, fn;
       evaluate(c, dt, h, fx, fy, fz, fn, b.diss[l]);
       b.hx[l] = h[0], b.hy[l] = h[1], b.hz[l] = h[2];

@@ -49,6 +49,12 @@ inline double near_image(double d, double L, double half, bool periodic) {
   if (d < -half) return d + L;
   return d;
 }
+/// near_image without branches, for element-wise (vectorised) loops: d - L if d > half, d + L if
+/// d < -half (L = 0: not periodic). It may differ from near_image only in the sign of a zero
+/// (d - 0 + 0), which a square does not see.
+[[gnu::always_inline]] inline double near_image_select(double d, double L, double half) {
+  return d - (d > half ? L : 0.0) + (d < -half ? L : 0.0);
+}
 }  // namespace
 
 /// A persistent team of worker threads for System::step_impl (threads > 1): one job per step, run
@@ -908,15 +914,13 @@ void System::pair_block(const Law& law, std::size_t b) {
     for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
       const std::size_t c1 = std::min(c0 + kChunk, b1);
       std::size_t nc = 0;
-      // One flat loop over the chunk's pairs (the rows are short: a loop per row costs a
-      // mispredicted exit per row). The minimum image without branches: it may differ from
-      // near_image only in the sign of a zero, which r2 does not see.
-      // In slices of kSlice pairs: the decisions element-wise (vectorised, with gathers of the
-      // packed records), then the kept pairs in pair order.
+      // Flat loops over the chunk's pairs (the rows are short: a loop per row costs a
+      // mispredicted exit per row), in slices of kSlice pairs: the decisions element-wise
+      // (vectorised, with gathers of the packed records), then the kept pairs in pair order.
       const double pz = g.pz ? 1.0 : 0.0, hlx = g.hlx, hly = g.hly, hlz = g.hlz;
       const double lx = g.lx, ly = g.ly, lzp = g.lz * pz, gdt = g.dt;
       const bool le = g.le;
-      const auto lim = static_cast<int>(kCross ? b1 : static_cast<std::size_t>(INT_MAX));
+      const int lim = kCross ? static_cast<int>(b1) : INT_MAX;  // j >= lim: a cross pair
       for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
         int KF[kSlice];
@@ -926,9 +930,8 @@ void System::pair_block(const Law& law, std::size_t b) {
           const PackedGrain& pi = PK[i];
           const PackedGrain& pj = PK[j];
           const double ddx = pj.x - pi.x, ddy = pj.y - pi.y, dzr = pj.z - pi.z;
-          const double dx = ddx - (ddx > hlx ? lx : 0.0) + (ddx < -hlx ? lx : 0.0);
-          const double dy = ddy - (ddy > hly ? ly : 0.0) + (ddy < -hly ? ly : 0.0);
-          const double dz = dzr - (dzr > hlz ? lzp : 0.0) + (dzr < -hlz ? lzp : 0.0);
+          const double dx = near_image_select(ddx, lx, hlx), dy = near_image_select(ddy, ly, hly);
+          const double dz = near_image_select(dzr, lzp, hlz);
           const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
           const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
           const double reach = sr + gdt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
@@ -1287,17 +1290,18 @@ void System::step_impl(const Law& law) {
       const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
       Top2 top;  // the two largest squared displacements
       double vm = 0;
-      // In chunks of kChunk grains, so that the drift reads what the kick has just written. Four
+      // In chunks of kChunk grains, so that the drift reads what the kick has just written. Five
       // passes per chunk, each grain's operations those of one pass in grain order (the same
       // bits): (1) the new positions, element-wise (vectorised), flagging a chunk in which a grain
       // leaves the wrap's fast path; (2) only then, the wrap of every grain of the chunk (for a
       // grain inside the box it changes nothing, as Box::wrap1's fast path); (3) the displacements
-      // since the list references and the packed records, element-wise; (4) the two largest
-      // displacements and the largest speed, in grain order.
+      // since the list references and the predicted velocities, element-wise; (4) the packed
+      // records, grain by grain; (5) the two largest displacements and the largest speed, in
+      // grain order.
       const double wlx = 0.999999 * lx, wly = 0.999999 * ly;
       const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
       const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
-      const double pzf = pz ? 1.0 : 0.0;
+      const double lzp = pz ? lz : 0.0;  // (0: z not periodic)
       alignas(64) double D2[kChunk], V1[kChunk], QX[kChunk], QY[kChunk], QZ[kChunk];
       for (std::size_t b = t; b < nb; b += team)
         for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
@@ -1329,15 +1333,12 @@ void System::step_impl(const Law& law) {
             PX[i] = x, PY[i] = y, PZ[i] = z;
           }
         }
-        // The minimum image without branches, as in the pair loop's first pass (it may differ
-        // from near_image only in the sign of a zero, which the square does not see).
 #pragma omp simd
         for (std::size_t i = c0; i < c1; ++i) {
           const double x = PX[i], y = PY[i], z = PZ[i];
           const double ex = x - XR[i], ey = y - YR[i], ez = z - ZR[i];
-          const double dx = ex - (ex > hx ? lx : 0.0) + (ex < -hx ? lx : 0.0);
-          const double dy = ey - (ey > hy ? ly : 0.0) + (ey < -hy ? ly : 0.0);
-          const double dz = ez - (ez > hz ? lz * pzf : 0.0) + (ez < -hz ? lz * pzf : 0.0);
+          const double dx = near_image_select(ex, lx, hx), dy = near_image_select(ey, ly, hy);
+          const double dz = near_image_select(ez, lzp, hz);
           D2[i - c0] = dx * dx + dy * dy + dz * dz;
           const double im = 0.5 * step * IM[i];
           QX[i - c0] = dashpot_velocity(VX[i], im, FX[i], OX[i]);
