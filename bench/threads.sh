@@ -21,6 +21,7 @@ if [ -n "${AUTOGROUP_NICE:-}" ]; then
 fi
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 [ $# -eq 2 ] || { echo "usage: bench/threads.sh WORKDIR SHEAR_SIM" >&2; exit 2; }
+[ -d "$1" ] || { echo "threads: WORKDIR $1 is not a directory (a run-bench.sh work directory)" >&2; exit 2; }
 WORK=$(cd "$1" && pwd)
 SIM=$2
 NS=${NS:-"20000"}

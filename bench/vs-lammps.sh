@@ -17,6 +17,7 @@ if [ -n "${AUTOGROUP_NICE:-}" ]; then
 fi
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 [ $# -ge 2 ] || { echo "usage: bench/vs-lammps.sh WORKDIR SHEAR_SIM ..." >&2; exit 2; }
+[ -d "$1" ] || { echo "vs-lammps: WORKDIR $1 is not a directory (a run-bench.sh work directory)" >&2; exit 2; }
 WORK=$(cd "$1" && pwd); shift
 NS=${NS:-"5000 20000"}
 ROUNDS=${ROUNDS:-5}
