@@ -24,6 +24,7 @@ export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 [ -d "$1" ] || { echo "threads: WORKDIR $1 is not a directory (a run-bench.sh work directory)" >&2; exit 2; }
 WORK=$(cd "$1" && pwd)
 SIM=$2
+[ -x "$SIM" ] || { echo "threads: $SIM is not an executable shear-sim" >&2; exit 2; }
 NS=${NS:-"20000"}
 ROUNDS=${ROUNDS:-7}
 command -v taskset >/dev/null || { echo "threads: taskset (util-linux) is required" >&2; exit 1; }

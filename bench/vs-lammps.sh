@@ -19,6 +19,7 @@ export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 [ $# -ge 2 ] || { echo "usage: bench/vs-lammps.sh WORKDIR SHEAR_SIM ..." >&2; exit 2; }
 [ -d "$1" ] || { echo "vs-lammps: WORKDIR $1 is not a directory (a run-bench.sh work directory)" >&2; exit 2; }
 WORK=$(cd "$1" && pwd); shift
+for b in "$@"; do [ -x "$b" ] || { echo "vs-lammps: $b is not an executable shear-sim" >&2; exit 2; }; done
 NS=${NS:-"5000 20000"}
 ROUNDS=${ROUNDS:-5}
 PS=${PS:-2e7}
