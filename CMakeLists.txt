@@ -113,3 +113,8 @@ foreach(label unit cli slow)
   set_tests_properties(${label} PROPERTIES LABELS ${label})
 endforeach()
 set_tests_properties(slow PROPERTIES TIMEOUT 900)
+
+# bench/neighbor-bench: the Verlet-list build alone on a checkpoint's packing (docs/performance.md;
+# `cmake --build build --target neighbor-bench`).
+add_executable(neighbor-bench EXCLUDE_FROM_ALL bench/neighbor-bench.cpp)
+target_link_libraries(neighbor-bench PRIVATE polyshear_core)

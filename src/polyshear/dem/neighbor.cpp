@@ -192,25 +192,28 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
 #endif
   std::vector<std::pair<int, int>>& pairs = found[t];
   pairs.reserve((hint + hint / 4) / team + 16);
-  std::vector<int> xs, ys, zs;
-  std::vector<std::vector<int>> le_xs;  // Lees-Edwards: the x cells of each z layer
-  // The x cells as runs of consecutive cells [first, last] (at most two: a periodic wrap): the
-  // members of a run are contiguous in items, so one loop per run instead of one per cell.
-  std::vector<std::pair<int, int>> xr;
-  std::vector<std::vector<std::pair<int, int>>> le_xr;
-  std::vector<const std::vector<std::pair<int, int>>*> layer_xr;  // the x runs of each z layer
-  auto runs = [](const std::vector<int>& v, std::vector<std::pair<int, int>>& r) {
-    r.clear();
-    for (std::size_t u = 0; u < v.size();) {
-      std::size_t w = u;
-      while (w + 1 < v.size() && v[w + 1] == v[w] + 1) ++w;
-      r.emplace_back(v[u], v[w]);
-      u = w + 1;
+  // The cells covering [c - R, c + R] along a periodic axis of nc cells (width 1/iw) as at most
+  // two runs of consecutive cells [r[0], r[1]], [r[2], r[3]] (every cell once; the members of a
+  // run are contiguous in a row of the grid); returns the number of runs.
+  auto periodic_runs = [](double c, double R, double iw, int nc, int* r) {
+    const int a = static_cast<int>(std::floor((c - R) * iw));
+    const int b = static_cast<int>(std::floor((c + R) * iw));
+    if (b - a + 1 >= nc) {
+      r[0] = 0, r[1] = nc - 1;
+      return 1;
     }
+    const int s = ((a % nc) + nc) % nc, e = s + (b - a);  // the cells s .. e, wrapped
+    if (e < nc) {
+      r[0] = s, r[1] = e;
+      return 1;
+    }
+    r[0] = s, r[1] = nc - 1, r[2] = 0, r[3] = e - nc;
+    return 2;
   };
   for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
-    for (int L = 0; L <= level[i]; ++L) {
+    const int li = level[i];
+    for (int L = 0; L <= li; ++L) {
       const Level& g = lv[static_cast<std::size_t>(L)];
       if (g.items.empty()) continue;
       // The cells covering [c - R, c + R] in each direction, with R enlarged by a relative 1e-9 so
@@ -218,87 +221,74 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       // same cells: a superset of cells gives the same list (every candidate meets the exact
       // cut-off test below).
       const double R = (ri + g.r_max + skin) * (1 + 1e-9);
-      auto range = [R](double c, double iw, int nc, bool periodic, std::vector<int>& v) {
-        v.clear();
-        const int a = static_cast<int>(std::floor((c - R) * iw));
-        const int b = static_cast<int>(std::floor((c + R) * iw));
-        if (periodic) {
-          if (b - a + 1 >= nc) {
-            for (int q = 0; q < nc; ++q) v.push_back(q);
-          } else {
-            // The wrapped first cell, then consecutive cells with a wrap (one modulo per range).
-            for (int q = a, r = ((a % nc) + nc) % nc; q <= b; ++q) {
-              v.push_back(r);
-              if (++r == nc) r = 0;
-            }
-          }
-        } else {
-          for (int q = std::max(a, 0); q <= std::min(b, nc - 1); ++q) v.push_back(q);
-        }
-      };
       const double iwx = 1.0 / g.wx, iwy = 1.0 / g.wy, iwz = 1.0 / g.wz;
-      range(xi, iwx, g.nx, true, xs);
-      runs(xs, xr);
-      range(yi, iwy, g.ny, true, ys);
-      range(zi - g.z0, iwz, g.nz, box.periodic_z, zs);
-      layer_xr.assign(zs.size(), &xr);
-      if (le) {
-        // Lees-Edwards: z layer q (unwrapped) lies in the image k = floor(q / nz), shifted in x
-        // by k le_offset, so its x cells cover xi - k le_offset (all x cells when the z range
-        // covers every layer; the plain x cells for k = 0). Each cell is still visited once.
-        const int a = static_cast<int>(std::floor((zi - g.z0 - R) * iwz));  // as in range()
-        const bool all_z = static_cast<int>(std::floor((zi - g.z0 + R) * iwz)) - a + 1 >= g.nz;
-        le_xs.resize(zs.size());
-        le_xr.resize(zs.size());
-        for (std::size_t q = 0; q < zs.size(); ++q) {
-          if (all_z) {
-            le_xs[q].clear();
-            for (int c = 0; c < g.nx; ++c) le_xs[q].push_back(c);
-          } else {
-            const int k = (a + static_cast<int>(q) - zs[q]) / g.nz;  // exact: q + a = zs[q] + k nz
-            if (k == 0) continue;  // the plain x cells
-            range(xi - k * box.le_offset, iwx, g.nx, true, le_xs[q]);
-          }
-          runs(le_xs[q], le_xr[q]);
-          layer_xr[q] = &le_xr[q];
+      int xr[4], yr[4];
+      const int nxr = periodic_runs(xi, R, iwx, g.nx, xr);
+      const int nyr = periodic_runs(yi, R, iwy, g.ny, yr);
+      // z: the layers qa .. qb (unwrapped), wrapped when periodic, clipped otherwise.
+      const double zc = zi - g.z0;
+      int qa = static_cast<int>(std::floor((zc - R) * iwz)), qb = static_cast<int>(std::floor((zc + R) * iwz));
+      const bool all_z = qb - qa + 1 >= g.nz;
+      if (!box.periodic_z) qa = std::max(qa, 0), qb = std::min(qb, g.nz - 1);
+      else if (all_z) qa = 0, qb = g.nz - 1;
+      const int* const CS = g.cell_start.data();
+      const int* const IT = g.items.data();
+      const Member* const AT = g.at.data();
+      const int jmin = L == li ? static_cast<int>(i) : -1;  // within a level: from the lower index
+      for (int q = qa; q <= qb; ++q) {
+        int cz = q, k = 0;  // the layer's cell and its image (q = cz + k nz)
+        if (box.periodic_z && !all_z) {
+          cz = ((q % g.nz) + g.nz) % g.nz;
+          k = (q - cz) / g.nz;
         }
-      }
-      for (std::size_t qz = 0; qz < zs.size(); ++qz)
-        for (int cy : ys)
-          for (const auto& [cx0, cx1] : *layer_xr[qz]) {
-            const int cz = zs[qz];
-            const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx;
-            for (int q = g.cell_start[c + static_cast<std::size_t>(cx0)], q_end = g.cell_start[c + static_cast<std::size_t>(cx1) + 1]; q < q_end; ++q) {
-              const int j = g.items[static_cast<std::size_t>(q)];
-              if (L == level[i] && j <= static_cast<int>(i)) continue;
-              const Member& mj = g.at[static_cast<std::size_t>(q)];
-              // Minimum image without divisions (wrapped coordinates: |d| < L); it differs from
-              // Box::minimum_image only for |d| ~ L/2, far beyond any cut-off (same list).
-              double dx = mj.x - xi, dy = mj.y - yi, dz = mj.z - zi;
-              if (le) {
-                // Box::minimum_image without its divisions where they give the same result: the
-                // z image by comparison (it differs only for |dz| ~ lz/2, far beyond any cut-off),
-                // and the general x wrap only for pairs through z = 0 / lz (x shifted by the
-                // image offset); otherwise the plain x image, as above.
-                const double kz = dz > hlz ? 1.0 : (dz < -hlz ? -1.0 : 0.0);
-                dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
-                if (kz != 0) {
-                  dz -= box.lz * kz;
-                  dx -= kz * box.le_offset;
-                  dx -= box.lx * std::floor(dx / box.lx + 0.5);
+        // Lees-Edwards: layer q lies in the image k, shifted in x by k le_offset, so its x cells
+        // cover xi - k le_offset (all x cells when the z range covers every layer; the plain x
+        // cells for k = 0). Each cell is still visited once.
+        const int* lx_r = xr;
+        int nlx = nxr, lxr[4];
+        if (le && k != 0) {
+          nlx = periodic_runs(xi - k * box.le_offset, R, iwx, g.nx, lxr);
+          lx_r = lxr;
+        } else if (le && all_z) {
+          lxr[0] = 0, lxr[1] = g.nx - 1, nlx = 1, lx_r = lxr;
+        }
+        for (int u = 0; u < nyr; ++u)
+          for (int cy = yr[2 * u]; cy <= yr[2 * u + 1]; ++cy) {
+            const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + static_cast<std::size_t>(cy)) * g.nx;
+            for (int v = 0; v < nlx; ++v) {
+              for (int qq = CS[c + static_cast<std::size_t>(lx_r[2 * v])], q_end = CS[c + static_cast<std::size_t>(lx_r[2 * v + 1]) + 1]; qq < q_end; ++qq) {
+                const int j = IT[qq];
+                if (j <= jmin) continue;
+                const Member& mj = AT[qq];
+                // Minimum image without divisions (wrapped coordinates: |d| < L); it differs from
+                // Box::minimum_image only for |d| ~ L/2, far beyond any cut-off (same list).
+                double dx = mj.x - xi, dy = mj.y - yi, dz = mj.z - zi;
+                if (le) {
+                  // Box::minimum_image without its divisions where they give the same result: the
+                  // z image by comparison (it differs only for |dz| ~ lz/2, far beyond any
+                  // cut-off), and the general x wrap only for pairs through z = 0 / lz (x shifted
+                  // by the image offset); otherwise the plain x image, as above.
+                  const double kz = dz > hlz ? 1.0 : (dz < -hlz ? -1.0 : 0.0);
+                  dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
+                  if (kz != 0) {
+                    dz -= box.lz * kz;
+                    dx -= kz * box.le_offset;
+                    dx -= box.lx * std::floor(dx / box.lx + 0.5);
+                  } else {
+                    dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
+                  }
                 } else {
                   dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
+                  dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
+                  if (box.periodic_z) dz = dz > hlz ? dz - box.lz : (dz < -hlz ? dz + box.lz : dz);
                 }
-              } else {
-                dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
-                dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
-                if (box.periodic_z) dz = dz > hlz ? dz - box.lz : (dz < -hlz ? dz + box.lz : dz);
+                const double cut = ri + mj.r + skin;
+                if (dx * dx + dy * dy + dz * dz < cut * cut)
+                  pairs.emplace_back(std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j));
               }
-              const double cut = ri + mj.r + skin;
-              if (dx * dx + dy * dy + dz * dz < cut * cut)
-                pairs.emplace_back(std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j));
             }
           }
+      }
     }
   }
   }
