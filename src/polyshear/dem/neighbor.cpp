@@ -1,6 +1,7 @@
 #include "polyshear/dem/neighbor.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -182,7 +183,12 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   // (finish_csr makes the same list from any split).
   const bool le = box.lees_edwards && box.periodic_z;
   const double hlx = 0.5 * box.lx, hly = 0.5 * box.ly, hlz = 0.5 * box.lz;
-  std::vector<std::vector<std::pair<int, int>>> found(static_cast<std::size_t>(nt));
+  // (Kept between calls, per calling thread: a fresh vector of this size is fresh pages, whose
+  // faults cost ~4 % of a build in this VM; the peak memory is the same.)
+  static thread_local std::vector<std::vector<std::pair<int, int>>> found_kept;
+  std::vector<std::vector<std::pair<int, int>>>& found = found_kept;  // (the caller's, in every thread)
+  found.resize(static_cast<std::size_t>(nt));
+  for (auto& f : found) f.clear();
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
 #ifdef POLYSHEAR_HAVE_OPENMP
@@ -194,22 +200,34 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   pairs.reserve((hint + hint / 4) / team + 16);
   // The cells covering [c - R, c + R] along a periodic axis of nc cells (width 1/iw) as at most
   // two runs of consecutive cells [r[0], r[1]], [r[2], r[3]] (every cell once; the members of a
-  // run are contiguous in a row of the grid); returns the number of runs.
-  auto periodic_runs = [](double c, double R, double iw, int nc, int* r) {
+  // run are contiguous in a row of the grid), with the image of each run in im[] (a member at
+  // coordinate u of a run lies at u + im lx from the centre's side: the minimum image for every
+  // member within R, since the unwrapped cells span less than the box), or kAll when the range
+  // covers every cell (then each member needs its own minimum image); returns the number of runs.
+  constexpr int kAll = INT_MIN;
+  auto periodic_runs = [](double c, double R, double iw, int nc, int* r, int* im) {
     const int a = static_cast<int>(std::floor((c - R) * iw));
     const int b = static_cast<int>(std::floor((c + R) * iw));
     if (b - a + 1 >= nc) {
-      r[0] = 0, r[1] = nc - 1;
+      r[0] = 0, r[1] = nc - 1, im[0] = kAll;
       return 1;
     }
-    const int s = ((a % nc) + nc) % nc, e = s + (b - a);  // the cells s .. e, wrapped
+    int s = a, k = 0;  // the first cell wrapped, a = s + k nc (no division: |a| is below ~2 nc)
+    while (s < 0) s += nc, --k;
+    while (s >= nc) s -= nc, ++k;
+    const int e = s + (b - a);  // the cells s .. e, wrapped
+    im[0] = k;
     if (e < nc) {
       r[0] = s, r[1] = e;
       return 1;
     }
-    r[0] = s, r[1] = nc - 1, r[2] = 0, r[3] = e - nc;
+    r[0] = s, r[1] = nc - 1, r[2] = 0, r[3] = e - nc, im[1] = im[0] + 1;
     return 2;
   };
+  // The fast path's pairs (written for every candidate, kept by advancing nb), appended to pairs
+  // when full and at the end.
+  std::vector<std::pair<int, int>> buf(4096);
+  std::size_t nb = 0;
   for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
     const int li = level[i];
@@ -222,9 +240,9 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       // cut-off test below).
       const double R = (ri + g.r_max + skin) * (1 + 1e-9);
       const double iwx = 1.0 / g.wx, iwy = 1.0 / g.wy, iwz = 1.0 / g.wz;
-      int xr[4], yr[4];
-      const int nxr = periodic_runs(xi, R, iwx, g.nx, xr);
-      const int nyr = periodic_runs(yi, R, iwy, g.ny, yr);
+      int xr[4], yr[4], xim[2], yim[2];
+      const int nxr = periodic_runs(xi, R, iwx, g.nx, xr, xim);
+      const int nyr = periodic_runs(yi, R, iwy, g.ny, yr, yim);
       // z: the layers qa .. qb (unwrapped), wrapped when periodic, clipped otherwise.
       const double zc = zi - g.z0;
       int qa = static_cast<int>(std::floor((zc - R) * iwz)), qb = static_cast<int>(std::floor((zc + R) * iwz));
@@ -238,19 +256,59 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       for (int q = qa; q <= qb; ++q) {
         int cz = q, k = 0;  // the layer's cell and its image (q = cz + k nz)
         if (box.periodic_z && !all_z) {
-          cz = ((q % g.nz) + g.nz) % g.nz;
-          k = (q - cz) / g.nz;
+          while (cz < 0) cz += g.nz, --k;
+          while (cz >= g.nz) cz -= g.nz, ++k;
         }
         // Lees-Edwards: layer q lies in the image k, shifted in x by k le_offset, so its x cells
         // cover xi - k le_offset (all x cells when the z range covers every layer; the plain x
         // cells for k = 0). Each cell is still visited once.
-        const int* lx_r = xr;
-        int nlx = nxr, lxr[4];
+        const int *lx_r = xr, *lx_im = xim;
+        int nlx = nxr, lxr[4], lxim[2];
         if (le && k != 0) {
-          nlx = periodic_runs(xi - k * box.le_offset, R, iwx, g.nx, lxr);
-          lx_r = lxr;
+          nlx = periodic_runs(xi - k * box.le_offset, R, iwx, g.nx, lxr, lxim);
+          lx_r = lxr, lx_im = lxim;
         } else if (le && all_z) {
-          lxr[0] = 0, lxr[1] = g.nx - 1, nlx = 1, lx_r = lxr;
+          lxr[0] = 0, lxr[1] = g.nx - 1, lxim[0] = kAll, nlx = 1, lx_r = lxr, lx_im = lxim;
+        }
+        // The fast path: every run's image known (no axis covers all its cells), so a member's
+        // displacement is its coordinate difference plus the run's image shift: the same value
+        // as the minimum image below for every member within the cut-off (the image of the
+        // z layer, then the Lees-Edwards x shift of that image, then the x run's image, in the
+        // order and with the operations of the general path), and no more than a member's
+        // distance for any other. No branch per candidate: the pair is written, and kept by
+        // advancing the end.
+        const bool fast = !(box.periodic_z && all_z) && yim[0] != kAll && lx_im[0] != kAll;
+        if (fast) {
+          // (kz: the general path's image sign of j, -k; its x shift kz le_offset and z shift lz kz)
+          const double kz = -static_cast<double>(k);
+          const double kzoff = le ? kz * box.le_offset : 0.0, zs = box.periodic_z ? -(box.lz * kz) : 0.0;
+          for (int u = 0; u < nyr; ++u) {
+            const double ys = yim[u] * box.ly;
+            for (int cy = yr[2 * u]; cy <= yr[2 * u + 1]; ++cy) {
+              const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + static_cast<std::size_t>(cy)) * g.nx;
+              for (int v = 0; v < nlx; ++v) {
+                const double xs = lx_im[v] * box.lx;
+                const int q0 = CS[c + static_cast<std::size_t>(lx_r[2 * v])], q1 = CS[c + static_cast<std::size_t>(lx_r[2 * v + 1]) + 1];
+                if (nb + static_cast<std::size_t>(q1 - q0) > buf.size()) {
+                  pairs.insert(pairs.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(nb));
+                  nb = 0;
+                  if (static_cast<std::size_t>(q1 - q0) > buf.size()) buf.resize(static_cast<std::size_t>(q1 - q0));
+                }
+                std::pair<int, int>* const PO = buf.data();
+                std::size_t w = nb;
+                for (int qq = q0; qq < q1; ++qq) {
+                  const int j = IT[qq];
+                  const Member& mj = AT[qq];
+                  const double dx = ((mj.x - xi) - kzoff) + xs, dy = (mj.y - yi) + ys, dz = (mj.z - zi) + zs;
+                  const double cut = ri + mj.r + skin;
+                  PO[w] = {std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j)};
+                  w += (j > jmin) & (dx * dx + dy * dy + dz * dz < cut * cut) ? 1 : 0;
+                }
+                nb = w;
+              }
+            }
+          }
+          continue;
         }
         for (int u = 0; u < nyr; ++u)
           for (int cy = yr[2 * u]; cy <= yr[2 * u + 1]; ++cy) {
@@ -291,6 +349,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       }
     }
   }
+  pairs.insert(pairs.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(nb));
   }
   finish_csr(n, found, out, nt);
 }
