@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -234,6 +235,37 @@ TEST_SUITE("unit/le") {
       dx -= L * std::round(dx / L);
       CHECK(std::abs(dx) < 1e-12);
     }
+  }
+
+  TEST_CASE("LE blow-up: a non-finite position or velocity is reported at the step it appears") {
+    // Without walls the positions are checked by the drift (a non-finite one always fails its
+    // box test) and only the velocities after the kick: every component, NaN and +-inf, at the
+    // first step, naming the grain.
+    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+    for (int field = 0; field < 6; ++field)
+      for (double bad : {nan, inf, -inf}) {
+        System s;
+        s.box = le_box(0.2, 0.07, 0.6);
+        s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.3};
+        s.dt = 1e-4;
+        s.skin = 0.002;
+        s.p.add(0.05, 0.1, 0.1, 0.01, 2500);
+        s.p.add(0.15, 0.1, 0.1, 0.01, 2500);
+        s.initialise();
+        s.step();
+        std::vector<double>* v[6] = {&s.p.x, &s.p.y, &s.p.z, &s.p.vx, &s.p.wy, &s.p.vz};
+        (*v[field])[1] = bad;
+        std::string msg;
+        try {
+          s.step();
+        } catch (const RuntimeFailure& e) {
+          msg = e.what();
+        }
+        CAPTURE(field);
+        CAPTURE(bad);
+        CHECK(msg.find("particle 1") != std::string::npos);
+        CHECK(msg.find("not finite") != std::string::npos);
+      }
   }
 
   TEST_CASE("frictionless elastic LE run: momentum relative to the affine flow conserved") {

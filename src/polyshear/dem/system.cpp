@@ -1265,16 +1265,26 @@ void System::step_impl(const Law& law) {
     const double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
     const double *const VX = p.vx.data(), *const VY = p.vy.data(), *const VZ = p.vz.data();
     const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
-    int my_bad = 0;
+    // Without walls in a box periodic in z, the drift has checked the positions (slots_[t].bad_pos)
+    // and only the velocities are left to scan; otherwise the positions too, against the walls.
+    const bool velocities_only = walls.empty() && (box.periodic_z || box.lees_edwards);
+    int my_bad = velocities_only ? slots_[t].bad_pos : 0;
     for (std::size_t b = t; b < nb2; b += team) {
       if (t == 0 && b == 0 && walls.empty()) t3 = Clock::now();
       // In chunks of kChunk grains, so that the scan reads what the kick has just written.
       for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
         const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
         half_kick(p, h, c0, c1, p.fx, p.fy, p.fz);
-        for (std::size_t i = c0; i < c1; ++i) {
-          const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
-          my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+        if (velocities_only) {
+          for (std::size_t i = c0; i < c1; ++i) {
+            const double sum = VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
+            my_bad |= std::isfinite(sum) ? 0 : 1;
+          }
+        } else {
+          for (std::size_t i = c0; i < c1; ++i) {
+            const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
+            my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+          }
         }
       }
     }
@@ -1303,6 +1313,7 @@ void System::step_impl(const Law& law) {
       const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
       Top2 top;  // the two largest squared displacements
       double vm = 0;
+      int pos_bad = 0;  // a non-finite position (see the wrap below)
       // In chunks of kChunk grains, so that the drift reads what the kick has just written. Five
       // passes per chunk, each grain's operations those of one pass in grain order (the same
       // bits): (1) the new positions, element-wise (vectorised), flagging a chunk in which a grain
@@ -1330,6 +1341,9 @@ void System::step_impl(const Law& law) {
         if (out) {
           for (std::size_t i = c0; i < c1; ++i) {
             double x = PX[i], y = PY[i], z = PZ[i];
+            // (A non-finite position always lands here: it fails the box test above when z is
+            // periodic; the scan after the kick then needs only the velocities.)
+            pos_bad |= std::isfinite(x + y + z) ? 0 : 1;
             if (bx.lees_edwards) {
               // Crossing z: re-enters shifted by the image offset with vx changed by the image
               // velocity; its list reference moves with it, so x - XR stays the true displacement.
@@ -1370,7 +1384,7 @@ void System::step_impl(const Law& law) {
         }
         for (std::size_t i = 0; i < c1 - c0; ++i) top.add(D2[i]), vm = std::max(vm, V1[i]);
       }
-      slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm;
+      slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm, slots_[t].bad_pos = pos_bad;
       if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
     }
     if (team > 1) slots_[t].busy += seconds(td, Clock::now());  // the drift's share of the balance

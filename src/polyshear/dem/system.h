@@ -245,6 +245,7 @@ class System {
     double vm = 0;                // the largest |v|_1 (m/s)
     std::size_t fail = 0;         // first pair with a too large overlap (np: none)
     int bad = 0;                  // a non-finite state or a grain through a wall
+    int bad_pos = 0;              // the drift: a non-finite position
     double busy = 0;              // seconds of work (drift, pair forces, second kick) since update_blocks
   };
   std::vector<std::size_t> blk_;
