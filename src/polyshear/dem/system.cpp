@@ -820,14 +820,14 @@ void System::compute_forces(const Law& law) {
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
   if (nt > 1) fill_ghosts(0, 1);
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
-  for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b);
+  for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b, HUGE_VAL);
   finish_pairs();
   timing.pairs += seconds(t_start, Clock::now());
   wall_forces(law, vmax1);
 }
 
 template <class Law>
-void System::pair_block(const Law& law, std::size_t b) {
+void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // Canonical order: every grain's force and torque are the sum of its pair terms in increasing
   // pair index, starting from zero (the order of one serial pass over the list that adds each
   // pair to i and subtracts it from j). The dissipated energy is summed per chunk of kChunk rows
@@ -923,7 +923,8 @@ void System::pair_block(const Law& law, std::size_t b) {
   auto rows = [&](auto cross_pairs) {
     constexpr bool kCross = decltype(cross_pairs)::value;
     std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
-    const double reach_tol = 1 + 1e-9;
+    const double reach_tol = 1 + 1e-9, sup_tol = 1 + 1e-6;
+    const bool sup = reach_extra < HUGE_VAL;
     for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
       const std::size_t c1 = std::min(c0 + kChunk, b1);
       std::size_t nc = 0;
@@ -937,6 +938,25 @@ void System::pair_block(const Law& law, std::size_t b) {
       for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
         int KF[kSlice];
+        if (sup) {
+          // In a step: a superset of the exact decision below without the velocities (half the
+          // gathers): |dv|_1 <= reach_extra / dt for every pair, and the tolerance 1e-6 covers the
+          // round-off of that bound. A pair kept here that the exact test would drop gives kind 0
+          // in the geometry stage with nothing to clear (PD == 0): the same bits.
+#pragma omp simd
+          for (int kk = s0; kk < s1; ++kk) {
+            const int i = PI[kk], j = PJ[kk];
+            const PackedGrain& pi = PK[i];
+            const PackedGrain& pj = PK[j];
+            const double ddx = pj.x - pi.x, ddy = pj.y - pi.y, dzr = pj.z - pi.z;
+            const double dx = near_image_select(ddx, lx, hlx), dy = near_image_select(ddy, ly, hly);
+            const double dz = near_image_select(dzr, lzp, hlz);
+            const double r2 = dx * dx + dy * dy + dz * dz, reach = pi.r + pj.r + reach_extra;
+            const bool keep = !(r2 > reach * reach * sup_tol) | (PD[kk] != 0) |
+                              (le & ((dzr > hlz) | (dzr < -hlz))) | (j >= lim);
+            KF[kk - s0] = keep ? 1 : 0;
+          }
+        } else {
 #pragma omp simd
         for (int kk = s0; kk < s1; ++kk) {
           const int i = PI[kk], j = PJ[kk];
@@ -952,6 +972,7 @@ void System::pair_block(const Law& law, std::size_t b) {
           const bool keep = !(r2 > reach * reach * reach_tol) | (PD[kk] != 0) |
                             (le & ((dzr > hlz) | (dzr < -hlz))) | (j >= lim);
           KF[kk - s0] = keep ? 1 : 0;
+        }
         }
         for (int kk = s0; kk < s1; ++kk) {
           CA[nc] = {kk, PI[kk]};
@@ -1231,6 +1252,7 @@ void System::step_impl(const Law& law) {
   update_blocks(nt);
   Clock::time_point t1, t2, t3;
   bool rebuild = false;
+  double reach_extra = HUGE_VAL;  // (set after the drift)
   double vmax1 = 0, zlo = -HUGE_VAL, zhi = HUGE_VAL;
   int bad = 0;
   // The team (threads > 1): job(t) on every thread, sync() its barrier.
@@ -1243,12 +1265,12 @@ void System::step_impl(const Law& law) {
     else job(0);
   };
   // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team.
-  auto tail = [&](std::size_t t, std::size_t team) {
+  auto tail = [&](std::size_t t, std::size_t team, double reach_extra) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
     // Busy time for the block balance (update_blocks). With walls it includes the waits at the
     // two barriers around the serial wall loop, which evens the measured times (no correction).
     const auto tb = team > 1 ? Clock::now() : Clock::time_point{};
-    for (std::size_t b = t; b < nb2; b += team) pair_block(law, b);
+    for (std::size_t b = t; b < nb2; b += team) pair_block(law, b, reach_extra);
     if (!walls.empty()) {
       sync();
       if (t == 0) {
@@ -1312,7 +1334,7 @@ void System::step_impl(const Law& law) {
       const double *const OX = p.fx.data(), *const OY = p.fy.data(), *const OZ = p.fz.data();  // F(t - dt)
       const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
       Top2 top;  // the two largest squared displacements
-      double vm = 0;
+      double vm = 0, qm = 0;  // the largest |v|_1 and |v_dashpot|_1
       int pos_bad = 0;  // a non-finite position (see the wrap below)
       // In chunks of kChunk grains, so that the drift reads what the kick has just written. Five
       // passes per chunk, each grain's operations those of one pass in grain order (the same
@@ -1326,7 +1348,7 @@ void System::step_impl(const Law& law) {
       const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
       const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
       const double lzp = pz ? lz : 0.0;  // (0: z not periodic)
-      alignas(64) double D2[kChunk], V1[kChunk], QX[kChunk], QY[kChunk], QZ[kChunk];
+      alignas(64) double D2[kChunk], V1[kChunk], Q1[kChunk], QX[kChunk], QY[kChunk], QZ[kChunk];
       for (std::size_t b = t; b < nb; b += team)
         for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
         const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
@@ -1372,6 +1394,7 @@ void System::step_impl(const Law& law) {
           QY[i - c0] = dashpot_velocity(VY[i], im, FY[i], OY[i]);
           QZ[i - c0] = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
           V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
+          Q1[i - c0] = std::abs(QX[i - c0]) + std::abs(QY[i - c0]) + std::abs(QZ[i - c0]);
         }
         // The packed records, one grain at a time (whole records, sequential stores: an
         // element-wise loop would scatter every field).
@@ -1382,9 +1405,9 @@ void System::step_impl(const Law& law) {
           PackedVelocity& u = PV[i];
           u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
         }
-        for (std::size_t i = 0; i < c1 - c0; ++i) top.add(D2[i]), vm = std::max(vm, V1[i]);
+        for (std::size_t i = 0; i < c1 - c0; ++i) top.add(D2[i]), vm = std::max(vm, V1[i]), qm = std::max(qm, Q1[i]);
       }
-      slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm, slots_[t].bad_pos = pos_bad;
+      slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm, slots_[t].qm = qm, slots_[t].bad_pos = pos_bad;
       if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
     }
     if (team > 1) slots_[t].busy += seconds(td, Clock::now());  // the drift's share of the balance
@@ -1393,8 +1416,11 @@ void System::step_impl(const Law& law) {
     // so that no second barrier is needed: the master's serial part below writes nothing the other
     // threads read before the next barrier (with walls: the one before the wall loop).
     Top2 top;
-    double vm1 = 0;
-    for (std::size_t s = 0; s < team; ++s) top.merge(Top2{slots_[s].top_a, slots_[s].top_b}), vm1 = std::max(vm1, slots_[s].vm);
+    double vm1 = 0, qm1 = 0;
+    for (std::size_t s = 0; s < team; ++s) {
+      top.merge(Top2{slots_[s].top_a, slots_[s].top_b});
+      vm1 = std::max(vm1, slots_[s].vm), qm1 = std::max(qm1, slots_[s].qm);
+    }
     const bool moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
     if (t == 0) {
       // The walls, the time and the step count (serial).
@@ -1419,7 +1445,11 @@ void System::step_impl(const Law& law) {
       rebuild = moved;
     }
     // (chunk_diss_ keeps its size between rebuilds; the pair loop writes every entry.)
-    if (!moved) tail(t, team);
+    // A bound on every pair's dt |dv|_1 in the pair loop's first pass: dt (|q_i|_1 + |q_j|_1) <=
+    // 2 dt max |q|_1 (q the dashpot velocities of the packed records).
+    const double my_reach_extra = 2 * dt * qm1;  // (every thread the same value)
+    if (t == 0) reach_extra = my_reach_extra;     // (read after this parallel region)
+    if (!moved) tail(t, team, my_reach_extra);
   });
   if (rebuild) {
     // The list is rebuilt between two parallel regions (its own loops are threaded too).
@@ -1434,7 +1464,7 @@ void System::step_impl(const Law& law) {
         fill_ghosts(t, team);
         sync();
       }
-      tail(t, team);
+      tail(t, team, reach_extra);
     });
   }
   if (walls.empty()) {

@@ -165,9 +165,11 @@ class System {
   /// Packs the grains, then pair and wall forces (outside step(): the initial evaluation).
   template <class Law>
   void compute_forces(const Law& law);
-  /// Pair forces of row block b (one thread; see the comment in system.cpp).
+  /// Pair forces of row block b (one thread; see the comment in system.cpp); reach_extra: a bound
+  /// on dt |v_i - v_j|_1 of every pair (dashpot velocities) for the first pass's cheaper test
+  /// (HUGE_VAL: none, the exact test).
   template <class Law>
-  void pair_block(const Law& law, std::size_t b);
+  void pair_block(const Law& law, std::size_t b, double reach_extra);
   /// After every block's pair_block: the overlap failure, the dissipation sum, the cross history.
   void finish_pairs();
   /// Copies the grains of thread t's blocks into the other blocks' ghosts (team threads).
@@ -243,6 +245,7 @@ class System {
   struct alignas(64) ThreadSlot {
     double top_a = 0, top_b = 0;  // the two largest squared displacements (m^2)
     double vm = 0;                // the largest |v|_1 (m/s)
+    double qm = 0;                // the largest |v_dashpot|_1 (m/s; the pair loop's first pass)
     std::size_t fail = 0;         // first pair with a too large overlap (np: none)
     int bad = 0;                  // a non-finite state or a grain through a wall
     int bad_pos = 0;              // the drift: a non-finite position
