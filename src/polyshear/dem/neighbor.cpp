@@ -183,12 +183,10 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   // (finish_csr makes the same list from any split).
   const bool le = box.lees_edwards && box.periodic_z;
   const double hlx = 0.5 * box.lx, hly = 0.5 * box.ly, hlz = 0.5 * box.lz;
-  // (Kept between calls, per calling thread: a fresh vector of this size is fresh pages, whose
-  // faults cost ~4 % of a build in this VM; the peak memory is the same.)
-  static thread_local std::vector<std::vector<std::pair<int, int>>> found_kept;
-  std::vector<std::vector<std::pair<int, int>>>& found = found_kept;  // (the caller's, in every thread)
-  found.resize(static_cast<std::size_t>(nt));
-  for (auto& f : found) f.clear();
+  // (Fresh per call: kept between calls in a thread_local, the page faults of a build, ~4 % of
+  // its time, went away, but the peak RSS of a 5000-grain run rose by ~0.15 KiB per grain; tenth
+  // session, docs/performance.md.)
+  std::vector<std::vector<std::pair<int, int>>> found(static_cast<std::size_t>(nt));
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
 #ifdef POLYSHEAR_HAVE_OPENMP

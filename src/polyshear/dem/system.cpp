@@ -497,45 +497,32 @@ void System::rebuild_if_needed(bool force, bool moved) {
       const auto j = static_cast<std::size_t>(fresh.j[static_cast<std::size_t>(k)]);
       cn[static_cast<std::size_t>(k)] = pair_damping(i, j, two_xi);
     }
-  // The overlaps and forces start at zero, and for a frictional law the tangential history of
-  // pairs present in both lists is carried over (rows sorted by j: a merge), with their overlap
-  // (the pair loop relies on "overlap 0 implies zero history"). Every entry is written once, in
-  // the threaded loop (no serial zero fill first).
   std::vector<double>& delta = rb_delta_;
   std::vector<double>& f = rb_f_;
-  delta.resize(np), f.resize(3 * np);
-  const bool carry = frictional() && !hist_.empty();
-  std::vector<double>& h = rb_h_;
-  if (frictional()) h.resize(3 * np);
-  {
-    double* const D = delta.data();
-    double* const F = f.data();
-    double* const H = frictional() ? h.data() : nullptr;
-    const int* const FS = fresh.start.data();
-    const int* const FJ = fresh.j.data();
-    const int* const OS = pairs_.start.data();
-    const int* const OJ = pairs_.j.data();
+  delta.assign(np, 0.0), f.assign(3 * np, 0.0);
+  if (frictional()) {
+    // Carry the tangential history of pairs present in both lists (rows sorted by j: merge).
+    std::vector<double>& h = rb_h_;
+    h.assign(3 * np, 0.0);
+    if (!hist_.empty()) {
 #pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
-    for (std::size_t i = 0; i < n; ++i) {
-      int a = carry ? OS[i] : 0;
-      const int a_end = carry ? OS[i + 1] : 0;
-      for (int kk = FS[i]; kk < FS[i + 1]; ++kk) {
-        const auto k = static_cast<std::size_t>(kk);
-        F[3 * k] = F[3 * k + 1] = F[3 * k + 2] = 0;
-        const int j = FJ[k];
-        while (a < a_end && OJ[a] < j) ++a;
-        if (a < a_end && OJ[a] == j) {
-          const auto o = static_cast<std::size_t>(a);
-          for (std::size_t c = 0; c < 3; ++c) H[3 * k + c] = hist_[3 * o + c];
-          D[k] = pair_delta_[o];
-        } else {
-          D[k] = 0;
-          if (H) H[3 * k] = H[3 * k + 1] = H[3 * k + 2] = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        int a = pairs_.start[i];
+        const int a_end = pairs_.start[i + 1];
+        for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
+          const int j = fresh.j[static_cast<std::size_t>(k)];
+          while (a < a_end && pairs_.j[static_cast<std::size_t>(a)] < j) ++a;
+          if (a < a_end && pairs_.j[static_cast<std::size_t>(a)] == j) {
+            for (int c = 0; c < 3; ++c)
+              h[3 * static_cast<std::size_t>(k) + c] = hist_[3 * static_cast<std::size_t>(a) + c];
+            // The overlap too: the pair loop relies on "overlap 0 implies zero history".
+            delta[static_cast<std::size_t>(k)] = pair_delta_[static_cast<std::size_t>(a)];
+          }
         }
       }
     }
+    hist_.swap(h);
   }
-  if (frictional()) hist_.swap(h);
   std::swap(pairs_, fresh);  // the old list's buffers are reused by the next rebuild
   pair_cn_.swap(cn);
   pair_delta_.swap(delta);
