@@ -926,9 +926,9 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
         int KF[kSlice];
         if (sup) {
-          // In a step: a superset of the exact decision below without the velocities (half the
-          // gathers): |dv|_1 <= reach_extra / dt for every pair, and the tolerance 1e-6 covers the
-          // round-off of that bound. A pair kept here that the exact test would drop gives kind 0
+          // In a step: a superset of the exact decision below without the velocities (4 of its 7
+          // gathered fields): dt |dv|_1 <= reach_extra for every pair, and the tolerance 1e-6
+          // covers the round-off of that bound (a NaN or infinite bound keeps every pair). A pair kept here that the exact test would drop gives kind 0
           // in the geometry stage with nothing to clear (PD == 0): the same bits.
 #pragma omp simd
           for (int kk = s0; kk < s1; ++kk) {
