@@ -925,42 +925,48 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
         int KF[kSlice];
-        if (sup) {
-          // In a step: a superset of the exact decision below without the velocities (4 of its 7
-          // gathered fields): dt |dv|_1 <= reach_extra for every pair, and the tolerance 1e-6
-          // covers the round-off of that bound (a NaN or infinite bound keeps every pair). A pair kept here that the exact test would drop gives kind 0
-          // in the geometry stage with nothing to clear (PD == 0): the same bits.
-#pragma omp simd
-          for (int kk = s0; kk < s1; ++kk) {
-            const int i = PI[kk], j = PJ[kk];
-            const PackedGrain& pi = PK[i];
-            const PackedGrain& pj = PK[j];
-            const double ddx = pj.x - pi.x, ddy = pj.y - pi.y, dzr = pj.z - pi.z;
-            const double dx = near_image_select(ddx, lx, hlx), dy = near_image_select(ddy, ly, hly);
-            const double dz = near_image_select(dzr, lzp, hlz);
-            const double r2 = dx * dx + dy * dy + dz * dz, reach = pi.r + pj.r + reach_extra;
-            const bool keep = !(r2 > reach * reach * sup_tol) | (PD[kk] != 0) |
-                              (le & ((dzr > hlz) | (dzr < -hlz))) | (j >= lim);
-            KF[kk - s0] = keep ? 1 : 0;
-          }
-        } else {
-#pragma omp simd
-        for (int kk = s0; kk < s1; ++kk) {
-          const int i = PI[kk], j = PJ[kk];
-          const PackedGrain& pi = PK[i];
-          const PackedGrain& pj = PK[j];
-          const double ddx = pj.x - pi.x, ddy = pj.y - pi.y, dzr = pj.z - pi.z;
+        // The squared distance of the packed records of pair kk (minimum image; dzr the plain z
+        // difference), and the pairs kept whatever their distance: touching before (PD != 0:
+        // they must be cleared), Lees-Edwards pairs through z = 0 / lz, cross pairs (j beyond
+        // the block).
+        auto dist2 = [&](const PackedGrain& pi, const PackedGrain& pj, double& dzr) {
+          const double ddx = pj.x - pi.x, ddy = pj.y - pi.y;
+          dzr = pj.z - pi.z;
           const double dx = near_image_select(ddx, lx, hlx), dy = near_image_select(ddy, ly, hly);
           const double dz = near_image_select(dzr, lzp, hlz);
-          const double r2 = dx * dx + dy * dy + dz * dz, sr = pi.r + pj.r;
-          const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
-          const double reach = sr + gdt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
-          // (a cross pair, j beyond the block, is always kept)
-          const bool keep = !(r2 > reach * reach * reach_tol) | (PD[kk] != 0) |
-                            (le & ((dzr > hlz) | (dzr < -hlz))) | (j >= lim);
-          KF[kk - s0] = keep ? 1 : 0;
-        }
-        }
+          return dx * dx + dy * dy + dz * dz;
+        };
+        auto always = [&](int kk, int j, double dzr) {
+          return (PD[kk] != 0) | (le & ((dzr > hlz) | (dzr < -hlz))) | (j >= lim);
+        };
+        // In a step (sup): a superset of the exact decision without the velocities (4 of its 7
+        // gathered fields): dt |dv|_1 <= reach_extra for every pair, and the tolerance 1e-6
+        // covers the round-off of that bound (a NaN or infinite bound keeps every pair). A pair
+        // kept by it that the exact test would drop gives kind 0 in the geometry stage with
+        // nothing to clear (PD == 0): the same bits. Otherwise the exact decision.
+        auto decide = [&](auto superset) {
+          constexpr bool kSup = decltype(superset)::value;
+#pragma omp simd
+          for (int kk = s0; kk < s1; ++kk) {
+            const int j = PJ[kk];
+            const PackedGrain& pi = PK[PI[kk]];
+            const PackedGrain& pj = PK[j];
+            double dzr;
+            const double r2 = dist2(pi, pj, dzr);
+            bool near;
+            if constexpr (kSup) {
+              const double reach = pi.r + pj.r + reach_extra;
+              near = !(r2 > reach * reach * sup_tol);
+            } else {
+              const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
+              const double reach = pi.r + pj.r + gdt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
+              near = !(r2 > reach * reach * reach_tol);
+            }
+            KF[kk - s0] = (near | always(kk, j, dzr)) ? 1 : 0;
+          }
+        };
+        if (sup) decide(std::true_type{});
+        else decide(std::false_type{});
         for (int kk = s0; kk < s1; ++kk) {
           CA[nc] = {kk, PI[kk]};
           nc += static_cast<std::size_t>(KF[kk - s0]);
