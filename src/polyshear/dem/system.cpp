@@ -948,9 +948,12 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
           constexpr bool kSup = decltype(superset)::value;
 #pragma omp simd
           for (int kk = s0; kk < s1; ++kk) {
+            // (A cross pair is kept whatever its distance, and its j belongs to another thread's
+            // block, whose record that thread has just written: i's record stands in for it, so
+            // that no line of another thread's records is read here.)
             const int j = PJ[kk];
             const PackedGrain& pi = PK[PI[kk]];
-            const PackedGrain& pj = PK[j];
+            const PackedGrain& pj = PK[kCross && j >= lim ? PI[kk] : j];
             double dzr;
             const double r2 = dist2(pi, pj, dzr);
             bool near;
