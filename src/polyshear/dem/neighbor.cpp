@@ -275,75 +275,74 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
         // order and with the operations of the general path), and no more than a member's
         // distance for any other. No branch per candidate: the pair is written, and kept by
         // advancing the end.
+        // Every run of cells of this layer: fn(u, v, q0, q1) for y run u, x run v and the members
+        // [q0, q1) of one row of the grid.
+        auto each_run = [&](auto&& fn) {
+          for (int u = 0; u < nyr; ++u)
+            for (int cy = yr[2 * u]; cy <= yr[2 * u + 1]; ++cy) {
+              const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + static_cast<std::size_t>(cy)) * g.nx;
+              for (int v = 0; v < nlx; ++v)
+                fn(u, v, CS[c + static_cast<std::size_t>(lx_r[2 * v])], CS[c + static_cast<std::size_t>(lx_r[2 * v + 1]) + 1]);
+            }
+        };
         const bool fast = !(box.periodic_z && all_z) && yim[0] != kAll && lx_im[0] != kAll;
         if (fast) {
           // (kz: the general path's image sign of j, -k; its x shift kz le_offset and z shift lz kz)
           const double kz = -static_cast<double>(k);
           const double kzoff = le ? kz * box.le_offset : 0.0, zs = box.periodic_z ? -(box.lz * kz) : 0.0;
-          for (int u = 0; u < nyr; ++u) {
-            const double ys = yim[u] * box.ly;
-            for (int cy = yr[2 * u]; cy <= yr[2 * u + 1]; ++cy) {
-              const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + static_cast<std::size_t>(cy)) * g.nx;
-              for (int v = 0; v < nlx; ++v) {
-                const double xs = lx_im[v] * box.lx;
-                const int q0 = CS[c + static_cast<std::size_t>(lx_r[2 * v])], q1 = CS[c + static_cast<std::size_t>(lx_r[2 * v + 1]) + 1];
-                if (nb + static_cast<std::size_t>(q1 - q0) > buf.size()) {
-                  pairs.insert(pairs.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(nb));
-                  nb = 0;
-                  if (static_cast<std::size_t>(q1 - q0) > buf.size()) buf.resize(static_cast<std::size_t>(q1 - q0));
-                }
-                std::pair<int, int>* const PO = buf.data();
-                std::size_t w = nb;
-                for (int qq = q0; qq < q1; ++qq) {
-                  const int j = IT[qq];
-                  const Member& mj = AT[qq];
-                  const double dx = ((mj.x - xi) - kzoff) + xs, dy = (mj.y - yi) + ys, dz = (mj.z - zi) + zs;
-                  const double cut = ri + mj.r + skin;
-                  PO[w] = {std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j)};
-                  w += (j > jmin) & (dx * dx + dy * dy + dz * dz < cut * cut) ? 1 : 0;
-                }
-                nb = w;
-              }
+          each_run([&](int u, int v, int q0, int q1) {
+            const double ys = yim[u] * box.ly, xs = lx_im[v] * box.lx;
+            if (nb + static_cast<std::size_t>(q1 - q0) > buf.size()) {
+              pairs.insert(pairs.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(nb));
+              nb = 0;
+              if (static_cast<std::size_t>(q1 - q0) > buf.size()) buf.resize(static_cast<std::size_t>(q1 - q0));
             }
-          }
+            std::pair<int, int>* const PO = buf.data();
+            std::size_t w = nb;
+            for (int qq = q0; qq < q1; ++qq) {
+              const int j = IT[qq];
+              const Member& mj = AT[qq];
+              const double dx = ((mj.x - xi) - kzoff) + xs, dy = (mj.y - yi) + ys, dz = (mj.z - zi) + zs;
+              const double cut = ri + mj.r + skin;
+              PO[w] = {std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j)};
+              w += (j > jmin) & (dx * dx + dy * dy + dz * dz < cut * cut) ? 1 : 0;
+            }
+            nb = w;
+          });
           continue;
         }
-        for (int u = 0; u < nyr; ++u)
-          for (int cy = yr[2 * u]; cy <= yr[2 * u + 1]; ++cy) {
-            const std::size_t c = (static_cast<std::size_t>(cz) * g.ny + static_cast<std::size_t>(cy)) * g.nx;
-            for (int v = 0; v < nlx; ++v) {
-              for (int qq = CS[c + static_cast<std::size_t>(lx_r[2 * v])], q_end = CS[c + static_cast<std::size_t>(lx_r[2 * v + 1]) + 1]; qq < q_end; ++qq) {
-                const int j = IT[qq];
-                if (j <= jmin) continue;
-                const Member& mj = AT[qq];
-                // Minimum image without divisions (wrapped coordinates: |d| < L); it differs from
-                // Box::minimum_image only for |d| ~ L/2, far beyond any cut-off (same list).
-                double dx = mj.x - xi, dy = mj.y - yi, dz = mj.z - zi;
-                if (le) {
-                  // Box::minimum_image without its divisions where they give the same result: the
-                  // z image by comparison (it differs only for |dz| ~ lz/2, far beyond any
-                  // cut-off), and the general x wrap only for pairs through z = 0 / lz (x shifted
-                  // by the image offset); otherwise the plain x image, as above.
-                  const double kz = dz > hlz ? 1.0 : (dz < -hlz ? -1.0 : 0.0);
-                  dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
-                  if (kz != 0) {
-                    dz -= box.lz * kz;
-                    dx -= kz * box.le_offset;
-                    dx -= box.lx * std::floor(dx / box.lx + 0.5);
-                  } else {
-                    dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
-                  }
-                } else {
-                  dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
-                  dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
-                  if (box.periodic_z) dz = dz > hlz ? dz - box.lz : (dz < -hlz ? dz + box.lz : dz);
-                }
-                const double cut = ri + mj.r + skin;
-                if (dx * dx + dy * dy + dz * dz < cut * cut)
-                  pairs.emplace_back(std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j));
+        each_run([&](int, int, int q0, int q1) {
+          for (int qq = q0; qq < q1; ++qq) {
+            const int j = IT[qq];
+            if (j <= jmin) continue;
+            const Member& mj = AT[qq];
+            // Minimum image without divisions (wrapped coordinates: |d| < L); it differs from
+            // Box::minimum_image only for |d| ~ L/2, far beyond any cut-off (same list).
+            double dx = mj.x - xi, dy = mj.y - yi, dz = mj.z - zi;
+            if (le) {
+              // Box::minimum_image without its divisions where they give the same result: the z
+              // image by comparison (it differs only for |dz| ~ lz/2, far beyond any cut-off), and
+              // the general x wrap only for pairs through z = 0 / lz (x shifted by the image
+              // offset); otherwise the plain x image, as above.
+              const double kz = dz > hlz ? 1.0 : (dz < -hlz ? -1.0 : 0.0);
+              dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
+              if (kz != 0) {
+                dz -= box.lz * kz;
+                dx -= kz * box.le_offset;
+                dx -= box.lx * std::floor(dx / box.lx + 0.5);
+              } else {
+                dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
               }
+            } else {
+              dx = dx > hlx ? dx - box.lx : (dx < -hlx ? dx + box.lx : dx);
+              dy = dy > hly ? dy - box.ly : (dy < -hly ? dy + box.ly : dy);
+              if (box.periodic_z) dz = dz > hlz ? dz - box.lz : (dz < -hlz ? dz + box.lz : dz);
             }
+            const double cut = ri + mj.r + skin;
+            if (dx * dx + dy * dy + dz * dz < cut * cut)
+              pairs.emplace_back(std::min<int>(static_cast<int>(i), j), std::max<int>(static_cast<int>(i), j));
           }
+        });
       }
     }
   }
