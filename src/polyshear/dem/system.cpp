@@ -941,7 +941,8 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
         };
         // In a step (sup): a superset of the exact decision without the velocities (4 of its 7
         // gathered fields): dt |dv|_1 <= reach_extra for every pair, and the tolerance 1e-6
-        // covers the round-off of that bound (a NaN or infinite bound keeps every pair). A pair
+        // covers the round-off of that bound (a NaN or infinite bound, as after a blow-up, takes
+        // the exact decision: sup is false). A pair
         // kept by it that the exact test would drop gives kind 0 in the geometry stage with
         // nothing to clear (PD == 0): the same bits. Otherwise the exact decision.
         auto decide = [&](auto superset) {
