@@ -3,6 +3,7 @@
 // sawtooth teeth), history surviving neighbour rebuilds, and bitwise determinism.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -359,5 +360,190 @@ TEST_SUITE("unit/dem") {
     }
     MESSAGE("closure error / dissipated: dt/2 " << err[0] << ", dt/16 " << err[1]);
     CHECK(err[1] < err[0] / 2.5);
+  }
+}
+
+namespace {
+// gas() sheared by Lees-Edwards images at `rate` (1/s), every grain at rest in the affine flow
+// (vx = rate z, no other motion; its first collisions come from the shear alone) except, if
+// `rattlers`, six grains with an extra (3, -1, 4) m/s (through the Lees-Edwards boundary).
+System sheared_gas(double rate, double skin_frac, int partial, bool rattlers = false) {
+  System s = gas(300, 0.001, 0.002, 0.3, 0.5, 0.5, 31, skin_frac);
+  s.box.lees_edwards = true;
+  s.box.le_velocity = rate * s.box.lz;
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    s.p.vx[i] = rate * s.p.z[i], s.p.vy[i] = 0, s.p.vz[i] = 0;
+    s.p.wx[i] = 0;
+  }
+  if (rattlers)
+    for (std::size_t i : {7u, 50u, 111u, 160u, 222u, 290u}) s.p.vx[i] += 3, s.p.vy[i] = -1, s.p.vz[i] = 4;
+  s.partial_rebuild_max = partial;
+  return s;
+}
+// The list's promise (System::list_bound): every pair within r_i + r_j + skin - list_bound() is
+// listed (brute force over all pairs, the minimum image; 1e-12 m for rounding).
+bool list_covers(const System& s) {
+  const PairList& l = s.pair_list();
+  const auto& p = s.p;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i], dz = p.z[j] - p.z[i];
+      s.box.minimum_image(dx, dy, dz);
+      const double reach = p.radius[i] + p.radius[j] + s.skin - s.list_bound() - 1e-12;
+      if (dx * dx + dy * dy + dz * dz >= reach * reach) continue;
+      const auto row = l.j.begin() + l.start[i], row_end = l.j.begin() + l.start[i + 1];
+      if (!std::binary_search(row, row_end, static_cast<int>(j))) return false;
+    }
+  return true;
+}
+bool same_grains(const System& a, const System& b) {
+  bool same = a.dissipated == b.dissipated && a.p.size() == b.p.size();
+  for (std::size_t i = 0; same && i < a.p.size(); ++i)
+    same = a.p.x[i] == b.p.x[i] && a.p.y[i] == b.p.y[i] && a.p.z[i] == b.p.z[i] && a.p.vx[i] == b.p.vx[i] &&
+           a.p.vz[i] == b.p.vz[i] && a.p.wy[i] == b.p.wy[i];
+  return same;
+}
+}  // namespace
+
+TEST_SUITE("unit/dem") {
+  // The list check measures displacements relative to the affine flow of the Lees-Edwards
+  // strain since the last full build (System::step_impl, Box::le_strain).
+  TEST_CASE("Lees-Edwards list check: grains moving with the affine flow rebuild only as the strain term requires") {
+    // A column of ten grains 10 mm apart in z (radius 4 mm: they never touch, not even across the
+    // Lees-Edwards boundary), streaming at vx = rate z. The list may only be rebuilt when
+    // 2 s r_max reaches the skin: every ceil(skin / (2 r_max rate dt)) = 625 steps, i.e. 3 times
+    // in 2000 steps. (Measured in the lab frame, the top grain moves 0.04 skin per step.)
+    const double rate = 100, dt = 1e-6, r = 0.004, lz = 0.1;
+    System s;
+    s.box = Box{0.02, 0.02, lz, true};
+    s.box.lees_edwards = true;
+    s.box.le_velocity = rate * lz;
+    s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.5};
+    Rng rng(5);
+    for (int k = 0; k < 10; ++k) s.p.add(0.02 * rng.uniform(), 0.02 * rng.uniform(), (k + 0.5) * 0.01, r, 2500);
+    for (std::size_t i = 0; i < s.p.size(); ++i) s.p.vx[i] = rate * s.p.z[i];
+    s.dt = dt;
+    s.skin = 0.0005;
+    s.initialise();
+    const auto r0 = s.rebuilds;
+    for (int k = 0; k < 2000; ++k) s.step();
+    CHECK(s.rebuilds - r0 == 3);
+    CHECK(s.contacts().size() == 0);
+    CHECK(rate * (9.5 * 0.01) * dt * 2000 > 30 * s.skin);  // the streaming distance of the top grain
+  }
+
+  TEST_CASE("Lees-Edwards list check: two grains at rest in the affine flow collide, whatever the skin") {
+    // B, 6 mm above A and 8 mm behind it in x (gap 2 mm), catches up at rate * 6 mm = 0.6 m/s and
+    // hits it (contact at |dx| < 5.3 mm) after ~450 steps. With a skin of 0.5 mm the pair is not
+    // in the first list, and no grain moves relative to the flow before the collision, so only
+    // the strain term of the check (2 s r_max) can bring the pair into the list in time; with a
+    // skin of 4 mm it is listed from the start.
+    auto pair = [](double skin) {
+      System s;
+      s.box = Box{0.1, 0.05, 0.03, true};
+      s.box.lees_edwards = true;
+      s.box.le_velocity = 100 * s.box.lz;
+      s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.5};
+      s.p.add(0.03, 0.025, 0.012, 0.004, 2500);
+      s.p.add(0.022, 0.025, 0.018, 0.004, 2500);
+      for (std::size_t i = 0; i < 2; ++i) s.p.vx[i] = 100 * s.p.z[i];
+      s.dt = 1e-5;
+      s.skin = skin;
+      s.initialise();
+      CHECK(s.pair_list().size() == (skin > 0.002 ? 1u : 0u));
+      for (int k = 0; k < 1500; ++k) s.step();
+      return s;
+    };
+    const System a = pair(0.0005), b = pair(0.004);
+    CHECK(a.dissipated > 0);
+    CHECK(std::abs(a.p.z[1] - 0.018) > 1e-4);  // deflected
+    CHECK(a.rebuilds > 5 * b.rebuilds);
+    CHECK(same_grains(a, b));
+  }
+
+  TEST_CASE("Lees-Edwards list check: a grain through the boundary keeps its displacement; a partial rebuild across it lists its pairs") {
+    // Twelve grains (radius 2 mm) at rest in the affine flow, 8.3 mm apart in z, never touching;
+    // grain 6 also moves up at 2 m/s, in its own y column. With shift 0 it goes through the
+    // Lees-Edwards boundary after 500 steps, with shift lz / 2 it does not.
+    const double rate = 100, dt = 1e-6, lz = 0.1;
+    auto column = [&](double shift) {
+      System s;
+      s.box = Box{0.03, 0.03, lz, true};
+      s.box.lees_edwards = true;
+      s.box.le_velocity = rate * lz;
+      s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.5};
+      Rng rng(9);
+      for (int k = 0; k < 12; ++k) {
+        double z = (k == 6 ? lz - 0.001 : (k + 0.3) * lz / 12) - shift;
+        z -= lz * std::floor(z / lz);
+        s.p.add(0.03 * rng.uniform(), k == 6 ? 0.015 : 0.0, z, 0.002, 2500);
+      }
+      for (std::size_t i = 0; i < s.p.size(); ++i) s.p.vx[i] = rate * s.p.z[i];
+      s.p.vz[6] = 2;
+      s.dt = dt;
+      s.skin = 0.0005;
+      s.partial_rebuild_max = 1;
+      s.initialise();
+      return s;
+    };
+    // The displacements relative to the flow, and with them the list's rebuilds, do not depend
+    // on where the column is: grain 6's reference moves with it through the boundary, so that
+    // x - x_ref - s z_ref is continuous.
+    System s = column(0), t = column(0.5 * lz);
+    bool crossed = false, same = true;
+    for (int k = 0; k < 1000; ++k) {
+      const double z0 = s.p.z[6];
+      s.step(), t.step();
+      crossed = crossed || s.p.z[6] < z0;
+      same = same && s.rebuilds == t.rebuilds && s.partial_rebuilds == t.partial_rebuilds;
+    }
+    CHECK(crossed);
+    CHECK(same);
+    CHECK(s.rebuilds + s.partial_rebuilds > 3);
+    // A partial rebuild of one grain moved next to the image of another across the boundary:
+    // the search for its pairs uses the images of the last full build (offset le_offset -
+    // le_strain lz; 4 mm away from le_offset here). Grain 6 is put 4.2 mm below the image above
+    // of grain 0 (gap 0.2 mm).
+    // (Grain 6 stopped and a new list: every grain at rest in the flow, 400 steps of strain.)
+    s.p.vz[6] = 0, s.p.vx[6] = rate * s.p.z[6];
+    s.initialise();
+    for (int k = 0; k < 400; ++k) s.step();
+    REQUIRE(s.list_bound() < 2e-4);
+    REQUIRE(s.box.le_strain > 0.04);
+    const auto full0 = s.rebuilds, part0 = s.partial_rebuilds;
+    double x6 = s.p.x[0] + s.box.le_offset;
+    Box::wrap1(x6, s.box.lx);
+    s.p.x[6] = x6, s.p.y[6] = s.p.y[0], s.p.z[6] = s.p.z[0] + lz - 0.0042, s.p.vx[6] = rate * s.p.z[6];
+    CHECK(list_covers(s) == false);  // (the pair is not listed yet)
+    s.step();
+    CHECK(s.partial_rebuilds == part0 + 1);
+    CHECK(s.rebuilds == full0);
+    CHECK(list_covers(s));
+  }
+
+  TEST_CASE("Lees-Edwards list check: collisions made by the shear are never missed (bitwise independent of the skin and of partial rebuilds)") {
+    // 300 grains (phi 0.3) sheared at strain ~0.6, at rest in the affine flow: every collision
+    // starts from the relative streaming of two grains. Listed pairs that are far apart change no
+    // result (below 512 grains there is no storage sorting), so a list that missed a pair coming
+    // into contact would change the trajectory. Without the strain terms of the check
+    // (gap_bound), the small skin misses such collisions.
+    System small = sheared_gas(100, 0.2, 0), big = sheared_gas(100, 1.0, 0);
+    const auto r_small = small.rebuilds, r_big = big.rebuilds;
+    for (int k = 0; k < 4000; ++k) small.step(), big.step();
+    CHECK(small.dissipated > 0);
+    CHECK(small.rebuilds - r_small > 3 * (big.rebuilds - r_big));  // the small skin rebuilt far more often
+    CHECK(same_grains(small, big));
+    // With six fast grains, partial rebuilds (up to 4 grains) give the bits of full rebuilds.
+    // Every pair within reach of the list's bound is listed, at every step.
+    System full = sheared_gas(100, 0.2, 0, true), part = sheared_gas(100, 0.2, 4, true);
+    bool covered = true;
+    for (int k = 0; k < 4000; ++k) {
+      full.step(), part.step();
+      covered = covered && list_covers(full) && list_covers(part);
+    }
+    CHECK(covered);
+    CHECK(part.partial_rebuilds > 5);
+    CHECK(part.rebuilds < full.rebuilds);
+    CHECK(same_grains(full, part));
   }
 }

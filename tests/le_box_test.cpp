@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -346,6 +347,15 @@ TEST_SUITE("cli/shear-sim-le") {
     REQUIRE(d.status == 0);
     // The interrupted run's rows followed by the resumed run's rows (it re-prints every row).
     CHECK(data_lines(d.out) == data_lines(a.out));
+    // A checkpoint of another layout (the last character of its magic) is refused by name.
+    std::string ck = test::slurp(t.file("c.ckpt"));
+    REQUIRE(ck.size() > 8);
+    CHECK(ck.compare(0, 8, "PSHLECK2") == 0);
+    ck[7] = '1';
+    std::ofstream(t.file("old.ckpt"), std::ios::binary) << ck;
+    const auto e = test::run(sim + " --resume " + t.file("old.ckpt") + " --quiet --tsv");
+    CHECK(e.status != 0);
+    CHECK(e.err.find("Lees-Edwards checkpoint of layout 1, this build reads layout 2") != std::string::npos);
   }
 
   TEST_CASE("LE: a staged compression resumed mid-compression equals the uninterrupted run") {

@@ -26,9 +26,15 @@ struct Box {
   double le_offset = 0;    ///< x shift of the image above (m), in [0, lx)
   double le_velocity = 0;  ///< x velocity of the image above relative to the box (m/s)
   /// Distance (m) the periodic images have moved relative to the box since the last neighbour
-  /// build (Lees-Edwards offset travel, box deformation): the Verlet list stays valid while
-  /// 2 max|displacement| + image_travel < skin (reset by System at every build).
+  /// build, apart from the affine shear of the Lees-Edwards images (le_strain): box deformation,
+  /// the barostat's change of lz, rounding. Reset by System at every full build; see
+  /// System::step_impl for the list check it enters.
   double image_travel = 0;
+  /// Shear strain of the Lees-Edwards images since the last full neighbour build (the sum of
+  /// le_velocity dt / lz, advance_le). The list measures every grain's displacement relative to
+  /// the affine flow this strain carries its reference along (x_ref + le_strain z_ref in x), so
+  /// that the streaming motion of a tall box does not use up the skin (eleventh session).
+  double le_strain = 0;
 
   /// Minimum-image convention for a separation vector (m). Lees-Edwards: z first; the image
   /// k lz away in z is also shifted by k le_offset in x.
@@ -67,13 +73,17 @@ struct Box {
     wrap1(y, ly);
     return k;
   }
-  /// Advances the Lees-Edwards offset by le_velocity dt (kept in [0, lx)) and books the travel.
+  /// Advances the Lees-Edwards offset by le_velocity dt (kept in [0, lx)) and the strain by
+  /// le_velocity dt / lz. The images move with the affine flow of that strain (le_offset -
+  /// le_strain lz stays the offset of the last full build), so only a bound on the rounding of
+  /// the two sums is booked as travel (a few ulp of lx per step).
   void advance_le(double dt) {
     if (!lees_edwards) return;
     le_offset += le_velocity * dt;
     le_offset -= lx * std::floor(le_offset / lx);
     if (le_offset >= lx) le_offset = 0;
-    image_travel += std::abs(le_velocity * dt);
+    le_strain += le_velocity * dt / lz;
+    image_travel += 0x1p-48 * (lx + std::abs(le_strain) * lz);
   }
   /// One coordinate. Fast path without a division for the common case well inside [0, L), where
   /// the general formula leaves v unchanged (floor(v/L) = 0), so the result is bitwise the same.

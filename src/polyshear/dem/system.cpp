@@ -358,7 +358,7 @@ bool System::partial_rebuild() {
   const std::size_t n = p.size();
   const auto kmax = static_cast<std::size_t>(partial_rebuild_max);
   if (kmax == 0 || n < 4 * (kmax + 2) || x_ref_.size() != n) return false;
-  const double travel = box.image_travel;
+  const double travel = box.image_travel, strain = box.le_strain;
   const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
   // The kmax + 2 largest squared displacements since the references (the drift's formula),
   // decreasing (ties by slot: a function of the state).
@@ -366,7 +366,7 @@ bool System::partial_rebuild() {
   std::vector<std::pair<double, int>>& top = pr_top_;
   top.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = near_image(p.x[i] - x_ref_[i], lx, hx, true);
+    const double dx = near_image(p.x[i] - x_ref_[i] - strain * z_ref_[i], lx, hx, true);
     const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
     const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, box.periodic_z);
     const double u2 = dx * dx + dy * dy + dz * dz;
@@ -379,18 +379,29 @@ bool System::partial_rebuild() {
   // The smallest k that leaves room.
   std::size_t k = 0;
   for (std::size_t c = 1; c <= kmax && k == 0; ++c)
-    if (std::sqrt(top[c].first) + std::sqrt(top[c + 1].first) + travel < kPartialRoom * skin) k = c;
+    if (gap_bound(std::sqrt(top[c].first), std::sqrt(top[c + 1].first)) < kPartialRoom * skin) k = c;
   if (k == 0) return false;
+  list_bound_ = gap_bound(std::sqrt(top[k].first), std::sqrt(top[k + 1].first));
   // New references of the k fastest grains, then their pairs: every grain j whose reference is
   // within r_f + r_j + skin + travel of f's (the travel of the images since the last full build
   // bounds how much the box and its images have changed since the other references were taken).
+  // A new reference is the grain's position carried back along the affine flow to the last full
+  // build (x - le_strain z), where the other references are, and the search uses the images of
+  // that build: their offset is le_offset - le_strain lz (up to the travel).
   std::vector<int>& fast = pr_fast_;
   fast.clear();
   for (std::size_t c = 0; c < k; ++c) fast.push_back(top[c].second);
   std::sort(fast.begin(), fast.end());
   for (int f : fast) {
     const auto i = static_cast<std::size_t>(f);
-    x_ref_[i] = p.x[i], y_ref_[i] = p.y[i], z_ref_[i] = p.z[i];
+    double xr = p.x[i] - strain * p.z[i];
+    Box::wrap1(xr, lx);
+    x_ref_[i] = xr, y_ref_[i] = p.y[i], z_ref_[i] = p.z[i];
+  }
+  Box built = box;  // the images of the last full build
+  if (built.lees_edwards) {
+    built.le_offset = box.le_offset - strain * lz;
+    Box::wrap1(built.le_offset, lx);
   }
   std::vector<std::pair<int, int>>& add = pr_add_;
   add.clear();
@@ -411,7 +422,7 @@ bool System::partial_rebuild() {
       const bool maybe = (std::min(ax, lx - ax) < cut || box.lees_edwards) && std::min(ay, ly - ay) < cut &&
                          (box.periodic_z ? std::min(az, lz - az) : az) < cut;
       if (!maybe || j == i) continue;
-      box.minimum_image(dx, dy, dz);
+      built.minimum_image(dx, dy, dz);
       if (dx * dx + dy * dy + dz * dz < cut * cut)
         add.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
     }
@@ -529,7 +540,9 @@ void System::rebuild_if_needed(bool force, bool moved) {
   pair_f_.swap(f);
   release_large_rebuild_buffers();
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
-  box.image_travel = 0;
+  box.image_travel = 0, box.le_strain = 0;
+  list_bound_ = 0;
+  r_max_ = p.size() ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
   ++rebuilds;
   wall_cand_valid_ = false;
   blk_threads_ = -1;
@@ -1229,14 +1242,20 @@ void System::step_impl(const Law& law) {
   // the threads meet only after the drift (the list check needs every displacement, the pair
   // forces every position) and, with walls, around the serial wall loop.
   //
-  // Half kick and drift, fused with the Verlet-list displacement check: the gap of a pair can
-  // have shrunk by at most |u_i| + |u_j| <= u_1 + u_2 (the two largest displacements since the
-  // grains' list references: the last full build, or a partial rebuild for the grains it
-  // refreshed) plus the travel of the periodic images since the last full build, so the list
-  // stays valid while u_1 + u_2 + image travel < skin (Box::image_travel). (2 u_1, the usual
-  // bound, rebuilds earlier whenever one fast grain leads the others.) The drift also packs what the pair kernel
-  // reads: positions, radii and the predicted velocities from the forces of this and the
-  // previous evaluation.
+  // Half kick and drift, fused with the Verlet-list displacement check. Every grain's
+  // displacement u_i is taken relative to the affine flow of the Lees-Edwards strain s since the
+  // last full build (Box::le_strain; s = 0 without Lees-Edwards images): w_i = r_i - r_ref,i -
+  // s z_ref,i e_x, against the grains' list references (the last full build, or a partial rebuild
+  // for the grains it refreshed). For a pair (i, j) and an image of j, with d0 the separation of
+  // their references across the images of the last full build, the separation now is exactly
+  // d = d0 + w_j - w_i + s d0_z e_x + (the images' own travel, Box::image_travel). A pair not in
+  // the list had |d0| >= r_i + r_j + skin; it can touch only if |d_z| < r_i + r_j, i.e. |d0_z| <
+  // r_i + r_j + |w_i| + |w_j|; so its gap has closed by at most (1 + |s|)(u_1 + u_2) +
+  // 2 |s| r_max + travel (gap_bound; u_1, u_2 the two largest), and the list stays valid while
+  // that is < skin. (2 u_1, the usual bound, rebuilds earlier whenever one fast grain leads the
+  // others; and without the affine frame, the streaming of a tall box, rate lz, would use up the
+  // skin.) The drift also packs what the pair kernel reads: positions, radii and the predicted
+  // velocities from the forces of this and the previous evaluation.
   box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
   if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
   // The forces of the last evaluation become the previous ones: a swap instead of a copy (fox_
@@ -1317,6 +1336,7 @@ void System::step_impl(const Law& law) {
     {
       const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
       const bool pz = box.periodic_z;
+      const double strain = box.le_strain;  // (the affine frame of the displacements)
       double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
       const double* const YR = y_ref_.data();
       double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
@@ -1365,11 +1385,13 @@ void System::step_impl(const Law& law) {
             pos_bad |= std::isfinite(x + y + z) ? 0 : 1;
             if (bx.lees_edwards) {
               // Crossing z: re-enters shifted by the image offset with vx changed by the image
-              // velocity; its list reference moves with it, so x - XR stays the true displacement.
+              // velocity; its list reference moves with it, by the offset of the last full
+              // build's images (le_offset - strain lz) in x and by lz in z, so that the
+              // displacement relative to the affine flow, x - XR - strain ZR, is unchanged.
               const int k = bx.wrap_le(x, y, z);
               if (k != 0) {
                 VX[i] -= k * bx.le_velocity;
-                double xr = XR[i] - k * bx.le_offset;
+                double xr = XR[i] - k * (bx.le_offset - strain * lz);
                 Box::wrap1(xr, lx);
                 XR[i] = xr, ZR[i] -= k * lz;
               }
@@ -1382,7 +1404,7 @@ void System::step_impl(const Law& law) {
 #pragma omp simd
         for (std::size_t i = c0; i < c1; ++i) {
           const double x = PX[i], y = PY[i], z = PZ[i];
-          const double ex = x - XR[i], ey = y - YR[i], ez = z - ZR[i];
+          const double ex = x - XR[i] - strain * ZR[i], ey = y - YR[i], ez = z - ZR[i];
           const double dx = near_image_select(ex, lx, hx), dy = near_image_select(ey, ly, hy);
           const double dz = near_image_select(ez, lzp, hz);
           D2[i - c0] = dx * dx + dy * dy + dz * dz;
@@ -1418,8 +1440,10 @@ void System::step_impl(const Law& law) {
       top.merge(Top2{slots_[s].top_a, slots_[s].top_b});
       vm1 = std::max(vm1, slots_[s].vm), qm1 = std::max(qm1, slots_[s].qm);
     }
-    const bool moved = std::sqrt(top.a) + std::sqrt(top.b) + box.image_travel >= skin;
+    const double bound = gap_bound(std::sqrt(top.a), std::sqrt(top.b));
+    const bool moved = bound >= skin;
     if (t == 0) {
+      list_bound_ = bound;  // (a rebuild below sets its own)
       // The walls, the time and the step count (serial).
       vmax1 = vm1;
       for (auto& w : walls) {
@@ -1572,6 +1596,7 @@ void System::load(std::istream& is) {
   get_vec(is, fox_), get_vec(is, foy_), get_vec(is, foz_);
   sort_every = get<int>(is), get_vec(is, id_);
   if (id_.size() != p.size()) throw RuntimeFailure("checkpoint: corrupt grain-slot map");
+  r_max_ = p.size() ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
   failure_.clear();
   wall_cand_valid_ = false;
   blk_threads_ = -1;

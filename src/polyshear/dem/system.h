@@ -116,10 +116,11 @@ class System {
   int sort_every = kDefaultSortEvery;
   static constexpr std::size_t kSortMinGrains = 512;
   /// Partial Verlet-list rebuilds (issue 4, docs/performance.md, eighth session): when the list
-  /// check fails (u_1 + u_2 + image travel >= skin, u the displacements since each grain's list
-  /// reference), but the (k+1)-th and (k+2)-th largest displacements leave room
-  /// (u_(k+1) + u_(k+2) + travel < kPartialRoom skin) for some k <= partial_rebuild_max, only the
-  /// k fastest grains get new references (their current positions) and their missing pairs are
+  /// check fails (gap_bound(u_1, u_2) >= skin, u the displacements since each grain's list
+  /// reference, relative to the affine flow of Box::le_strain), but the (k+1)-th and (k+2)-th
+  /// largest displacements leave room (gap_bound(u_(k+1), u_(k+2)) < kPartialRoom skin) for some
+  /// k <= partial_rebuild_max, only the k fastest grains get new references (their current
+  /// positions, carried back along the affine flow) and their missing pairs are
   /// added to the list (a search of their neighbourhoods over every grain's reference position);
   /// the list stays a valid superset with the same check, and a full rebuild follows when no k
   /// leaves room. Pairs that are listed but far apart change no result, and every grain keeps its
@@ -131,6 +132,11 @@ class System {
   static constexpr double kPartialRoom = 0.7;
   /// Partial rebuilds done since the start of this process (statistics; not part of checkpoints).
   std::int64_t partial_rebuilds = 0;
+  /// The list check's bound (m) after the last step: how far the gap of a pair not in the list
+  /// can have closed since the list was made (gap_bound of the two largest displacements relative
+  /// to the affine flow; 0 right after a full build; after a partial rebuild, that of the grains
+  /// it did not refresh). Every pair within r_i + r_j + skin - list_bound() is in the list.
+  double list_bound() const { return list_bound_; }
 
   /// Must be called after particles, walls and parameters are set: builds the pair list and
   /// evaluates the initial forces.
@@ -279,7 +285,17 @@ class System {
   std::vector<std::pair<int, int>> wall_cand_;  // (grain, wall) within reach, sorted
   std::vector<double> wall_cand_z_;    // wall bases at the last candidate refresh
   bool wall_cand_valid_ = false;
-  std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the last build
+  std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the last build (see gap_bound)
+  double r_max_ = 0;                            // largest radius (set by every full build and load)
+  double list_bound_ = 0;                       // list_bound()
+  /// The list check's bound (m) on how far the gap of any pair not in the list can have closed
+  /// since the list references, given the two largest displacements ua, ub relative to the affine
+  /// flow (step_impl): (1 + |s|)(ua + ub) + 2 |s| r_max + image travel, s = Box::le_strain.
+  /// Without Lees-Edwards images (s = 0) it is ua + ub + image travel, bit for bit.
+  double gap_bound(double ua, double ub) const {
+    const double s = std::abs(box.le_strain);
+    return (1 + s) * (ua + ub) + 2 * s * r_max_ + box.image_travel;
+  }
   std::vector<PackedGrain> pack_;              // per step: positions, radii, predicted velocities
   std::vector<PackedVelocity> vel_;            // per step: mid-step velocities (pair kernel)
   std::vector<double> fox_, foy_, foz_;        // forces of the previous evaluation

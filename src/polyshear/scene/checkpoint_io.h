@@ -1,6 +1,6 @@
 #pragma once
-/// Frame of the scenes' checkpoints (ShearCell, LeBox): an 8-byte magic naming the scene, the
-/// version string, the scene's fields, the run writer's state, the magic again. Only the same
+/// Frame of the scenes' checkpoints (ShearCell, LeBox): an 8-byte magic naming the scene (its
+/// last character the number of the layout), the version string, the scene's fields, the run writer's state, the magic again. Only the same
 /// build reads a checkpoint back (any_version: a benchmark aid for builds with the same layout).
 #include <cstring>
 #include <istream>
@@ -24,7 +24,12 @@ inline void write_checkpoint_header(std::ostream& os, const char* magic) {
 inline void read_checkpoint_header(std::istream& is, const char* magic, bool any_version, const char* what) {
   char m[8];
   is.read(m, 8);
-  if (!is || std::memcmp(m, magic, 8) != 0) throw RuntimeFailure(std::string("--resume: not a ") + what + " checkpoint");
+  if (!is || std::memcmp(m, magic, 7) != 0) throw RuntimeFailure(std::string("--resume: not a ") + what + " checkpoint");
+  // The last byte of the magic is the layout's number (a checkpoint of another layout cannot be
+  // read, not even with any_version).
+  if (m[7] != magic[7])
+    throw RuntimeFailure(std::string("--resume: a ") + what + " checkpoint of layout " + m[7] + ", this build reads layout " +
+                         magic[7] + " (written by an older build; rerun it)");
   const std::string ver = dem::get_str(is);
   if (ver != version_string && !any_version)
     throw RuntimeFailure("--resume: checkpoint written by version " + ver + ", this is " + version_string);

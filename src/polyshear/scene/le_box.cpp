@@ -349,7 +349,9 @@ void LeBox::control_pressure() {
   const double e = std::clamp(10 * sys_.dt / tau_p * (s - cfg_.pressure) / cfg_.pressure, -1e-3, 1e-3);
   const double f = 1 + e, lz = sys_.box.lz * f;
   for (std::size_t i = 0; i < p.size(); ++i) sys_.p.z[i] = std::min(p.z[i] * f, std::nextafter(lz, 0.0));
-  sys_.box.image_travel += std::abs(lz - sys_.box.lz);
+  // The images move by |dlz| in z and, relative to the affine flow of le_strain, by le_strain dlz
+  // in x (Box::le_strain).
+  sys_.box.image_travel += (1 + std::abs(sys_.box.le_strain)) * std::abs(lz - sys_.box.lz);
   sys_.box.lz = lz;
   sys_.box.le_velocity = cfg_.rate * lz;
 }
@@ -405,13 +407,13 @@ bool LeBox::run(const RunHooks& hooks) {
 // ---- checkpoints ------------------------------------------------------------------------------
 
 namespace {
-constexpr char kMagic[9] = "PSHLECK1";
+constexpr char kMagic[9] = "PSHLECK2";  // 2: Box::le_strain
 }
 
 bool LeBox::is_checkpoint(std::istream& is) {
   char m[8];
   is.read(m, 8);
-  const bool ok = is && std::memcmp(m, kMagic, 8) == 0;
+  const bool ok = is && std::memcmp(m, kMagic, 7) == 0;  // (any layout: restore names a wrong one)
   is.clear();
   is.seekg(0);
   return ok;

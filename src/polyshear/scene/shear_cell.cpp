@@ -660,7 +660,7 @@ bool ShearCell::run(const RunHooks& hooks) {
 // ---- checkpoints ------------------------------------------------------------------------------
 
 namespace {
-constexpr char kMagic[9] = "PSHCKPT1";
+constexpr char kMagic[9] = "PSHCKPT2";  // 2: Box::le_strain
 }
 
 void ShearCell::save(std::ostream& os) const {
