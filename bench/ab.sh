@@ -5,6 +5,8 @@
 # TSV series (equal md5 = byte-identical results).
 #
 # Usage: bench/ab.sh SHEAR_SIM_A SHEAR_SIM_B ...      (the binaries to compare)
+#   A binary given as SHEAR_SIM@DIR resumes the packings of DIR instead of WORK (for builds whose
+#   checkpoint layouts differ: each resumes packings prepared by itself the same way).
 # Environment: WORK [build/bench], NS ["5000 20000"], THREADS ["1"], ROUNDS [3],
 #   WORKLOAD [poly-le], AUTOGROUP_NICE (as in run-bench.sh; with setsid -w).
 set -euo pipefail
@@ -20,16 +22,19 @@ WORKLOAD=${WORKLOAD:-poly-le}
 [ $# -ge 1 ] || { echo "usage: bench/ab.sh SHEAR_SIM ..." >&2; exit 2; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-printf "%-5s %6s %3s %-28s %9s %-32s %s\n" round N thr binary "ns/p-step" "md5 of the TSV" "split % (neighbour pairs walls integrate)"
+printf "%-5s %6s %3s %-28s %9s %8s %-32s %s\n" round N thr binary "ns/p-step" rebuilds "md5 of the TSV" "split % (neighbour pairs walls integrate)"
 for r in $(seq 1 "$ROUNDS"); do
   for n in $NS; do
     for t in $THREADS; do
-      for b in "$@"; do
-        "$b" --resume "$WORK/$WORKLOAD$n.ckpt" --any-version --threads "$t" --quiet --tsv >"$tmp/o.tsv" 2>"$tmp/o.err"
+      for arg in "$@"; do
+        b=${arg%%@*} w=$WORK
+        [ "$b" = "$arg" ] || w=${arg#*@}
+        "$b" --resume "$w/$WORKLOAD$n.ckpt" --any-version --threads "$t" --quiet --tsv >"$tmp/o.tsv" 2>"$tmp/o.err"
         l=$(grep 'shear:' "$tmp/o.err")
         ns=$(sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/' <<<"$l")
+        rb=$(sed -E 's/.* ([0-9]+) rebuilds, .*/\1/' <<<"$l")
         sp=$(sed -E 's/.*split %: neighbour ([0-9.-]+) pairs ([0-9.-]+) walls ([0-9.-]+) integrate ([0-9.-]+).*/\1 \2 \3 \4/' <<<"$l")
-        printf "%-5s %6s %3s %-28s %9s %-32s %s\n" "$r" "$n" "$t" "$(basename "$(dirname "$b")")/$(basename "$b")" "$ns" "$(md5sum <"$tmp/o.tsv" | cut -c1-32)" "$sp"
+        printf "%-5s %6s %3s %-28s %9s %8s %-32s %s\n" "$r" "$n" "$t" "$(basename "$(dirname "$b")")/$(basename "$b")" "$ns" "$rb" "$(md5sum <"$tmp/o.tsv" | cut -c1-32)" "$sp"
       done
     done
   done

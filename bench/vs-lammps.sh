@@ -7,6 +7,7 @@
 #
 # Usage: bench/vs-lammps.sh WORKDIR SHEAR_SIM ...   (WORKDIR: a run-bench.sh work directory with
 #        the packings poly-le<N>.ckpt and lammps/poly<5k|20k>.rst; make them once with run-bench.sh)
+#        A binary given as SHEAR_SIM@DIR resumes the packings of DIR instead (as in bench/ab.sh).
 # Environment: NS ["5000 20000"], ROUNDS [5], PS [2e7] (particle-steps per run, as run-bench.sh),
 #   AUTOGROUP_NICE (as in run-bench.sh; with setsid -w).
 # Output: per round and N the wall ns per particle-step of LAMMPS and of every binary and the
@@ -19,7 +20,10 @@ export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 [ $# -ge 2 ] || { echo "usage: bench/vs-lammps.sh WORKDIR SHEAR_SIM ..." >&2; exit 2; }
 [ -d "$1" ] || { echo "vs-lammps: WORKDIR $1 is not a directory (a run-bench.sh work directory)" >&2; exit 2; }
 WORK=$(cd "$1" && pwd); shift
-for b in "$@"; do [ -x "$b" ] || { echo "vs-lammps: $b is not an executable shear-sim" >&2; exit 2; }; done
+for b in "$@"; do
+  [ -x "${b%%@*}" ] || { echo "vs-lammps: ${b%%@*} is not an executable shear-sim" >&2; exit 2; }
+  [ "${b%%@*}" = "$b" ] || [ -d "${b#*@}" ] || { echo "vs-lammps: ${b#*@} (of $b) is not a directory" >&2; exit 2; }
+done
 NS=${NS:-"5000 20000"}
 ROUNDS=${ROUNDS:-5}
 PS=${PS:-2e7}
@@ -35,7 +39,7 @@ done
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 printf "%-5s %6s %10s" round N lammps
-for b in "$@"; do printf " %10s %6s" "$(basename "$(dirname "$(dirname "$b")")")" ratio; done
+for b in "$@"; do printf " %10s %6s" "$(basename "$(dirname "$(dirname "${b%%@*}")")")" ratio; done
 printf "\n"
 for r in $(seq 1 "$ROUNDS"); do
   for n in $NS; do
@@ -47,7 +51,9 @@ for r in $(seq 1 "$ROUNDS"); do
     lns=$(awk -v n="$n" -v s="$steps" -v t="$loop" 'BEGIN {printf "%.2f", 1e9 * t / (n * s)}')
     printf "%-5s %6s %10s" "$r" "$n" "$lns"
     for b in "$@"; do
-      "$b" --resume "$WORK/poly-le$n.ckpt" --any-version --threads 1 --quiet --tsv >/dev/null 2>"$tmp/o.err"
+      w=$WORK
+      [ "${b%%@*}" = "$b" ] || w=${b#*@}
+      "${b%%@*}" --resume "$w/poly-le$n.ckpt" --any-version --threads 1 --quiet --tsv >/dev/null 2>"$tmp/o.err"
       ns=$(grep 'shear:' "$tmp/o.err" | sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/')
       printf " %10s %6.2f" "$ns" "$(awk -v a="$lns" -v b="$ns" 'BEGIN {print a / b}')"
       echo "$n $b $(awk -v a="$lns" -v b="$ns" 'BEGIN {print a / b}')" >>"$tmp/ratios"

@@ -37,7 +37,8 @@ inline int cell_coord(double v, double w, int n) {
 
 /// The CSR list of the pairs found (in any order, over any number of vectors): counting sort by
 /// row, then every row sorted by j, so the result does not depend on the search order.
-void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>>>& found, PairList& out, int threads) {
+void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>>>& found, PairList& out, int threads,
+                const TeamRun* run = nullptr) {
   out.start.assign(n + 1, 0);
   std::size_t total = 0;
   for (const auto& pairs : found) {
@@ -51,6 +52,13 @@ void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>
     for (const auto& pr : pairs) out.j[static_cast<std::size_t>(fill[static_cast<std::size_t>(pr.first)]++)] = pr.second;
   int* const J = out.j.data();
   const int* const S = out.start.data();
+  if (run != nullptr && threads > 1) {
+    const auto nt = static_cast<std::size_t>(threads);
+    (*run)([&](std::size_t t) {
+      for (std::size_t i = n * t / nt; i < n * (t + 1) / nt; ++i) std::sort(J + S[i], J + S[i + 1]);
+    });
+    return;
+  }
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (std::size_t i = 0; i < n; ++i) std::sort(J + S[i], J + S[i + 1]);
 }
@@ -99,7 +107,7 @@ std::vector<int> spatial_order(const Particles& p, const Box& box) {
   return perm;
 }
 
-void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads) {
+void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads, const TeamRun* run) {
   const std::size_t n = p.size();
   const std::size_t hint = std::max(out.j.size(), out.j.capacity());  // e.g. the previous list size
   if (n == 0) {
@@ -187,13 +195,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   // its time, went away, but the peak RSS of a 5000-grain run rose by ~0.15 KiB per grain; tenth
   // session, docs/performance.md.)
   std::vector<std::vector<std::pair<int, int>>> found(static_cast<std::size_t>(nt));
-#pragma omp parallel num_threads(nt) if (nt > 1)
-  {
-#ifdef POLYSHEAR_HAVE_OPENMP
-  const auto t = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
-#else
-  const std::size_t t = 0, team = 1;
-#endif
+  auto search = [&](const std::size_t t, const std::size_t team) {
   std::vector<std::pair<int, int>>& pairs = found[t];
   pairs.reserve((hint + hint / 4) / team + 16);
   // The cells covering [c - R, c + R] along a periodic axis of nc cells (width 1/iw) as at most
@@ -347,8 +349,20 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
     }
   }
   pairs.insert(pairs.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(nb));
+  };
+  if (run != nullptr && nt > 1) {
+    (*run)([&](std::size_t t) { search(t, static_cast<std::size_t>(nt)); });
+  } else {
+#pragma omp parallel num_threads(nt) if (nt > 1)
+    {
+#ifdef POLYSHEAR_HAVE_OPENMP
+      search(static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
+#else
+      search(0, 1);
+#endif
+    }
   }
-  finish_csr(n, found, out, nt);
+  finish_csr(n, found, out, nt, run);
 }
 
 void build_pairs_brute_force(const Particles& p, const Box& box, double skin, PairList& out) {

@@ -12,6 +12,7 @@
 /// listed when the gap between the spheres is below `skin`; the list stays valid while the two
 /// largest displacements since the build (plus the travel of the periodic images) sum to less
 /// than `skin` (System::step; System::partial_rebuild_max refreshes a few fast grains alone).
+#include <functional>
 #include <vector>
 
 #include "polyshear/dem/particles.h"
@@ -25,11 +26,16 @@ struct PairList {
   std::size_t size() const { return j.size(); }
 };
 
+/// Runs job(t) for t = 0 .. threads - 1, one per thread, and returns when all are done (e.g.
+/// System's persistent team).
+using TeamRun = std::function<void(const std::function<void(std::size_t)>&)>;
+
 /// Builds the pair list with the hierarchical grid. Requires lx, ly (and lz when periodic) of at
 /// least 2 (2 r_max + skin), so that a pair interacts through at most one periodic image.
-/// Throws UsageError otherwise. threads: OpenMP threads of the search (the list is the same for
-/// every value).
-void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads = 1);
+/// Throws UsageError otherwise. threads: threads of the search (the list is the same for every
+/// value), those of `run` when given (it must run `threads` of them), otherwise OpenMP's.
+void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads = 1,
+                 const TeamRun* run = nullptr);
 
 /// Spatial order of the grains (storage sorting, issue 4): a permutation perm with perm[s] = the
 /// current index of the grain that goes to slot s, in the Morton (Z-order) sequence of a grid of

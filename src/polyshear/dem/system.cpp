@@ -409,10 +409,20 @@ bool System::partial_rebuild() {
   const double* const YR = y_ref_.data();
   const double* const ZR = z_ref_.data();
   const double* const R = p.radius.data();
+  // Over every reference: the grains in nt equal ranges on the step's team, each with its own
+  // vector (sorted and merged below: the same list for any split).
+  const int nt = threads_for(n);
+  Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
+  std::vector<std::vector<std::pair<int, int>>>& found = pr_found_;
+  found.resize(static_cast<std::size_t>(nt));
+  auto search = [&](std::size_t t) {
+  std::vector<std::pair<int, int>>& got = found[t];
+  got.clear();
+  const std::size_t j0 = n * t / found.size(), j1 = n * (t + 1) / found.size();
   for (int f : fast) {
     const auto i = static_cast<std::size_t>(f);
     const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
-    for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t j = j0; j < j1; ++j) {
       double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
       // A cheap reject by the plain periodic image first, then the exact minimum image.
       const double ax = std::abs(dx), ay = std::abs(dy), az = std::abs(dz);
@@ -424,9 +434,13 @@ bool System::partial_rebuild() {
       if (!maybe || j == i) continue;
       built.minimum_image(dx, dy, dz);
       if (dx * dx + dy * dy + dz * dz < cut * cut)
-        add.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
+        got.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
     }
   }
+  };
+  if (tm) tm->run(search);
+  else search(0);
+  for (const auto& v : found) add.insert(add.end(), v.begin(), v.end());
   std::sort(add.begin(), add.end());
   add.erase(std::unique(add.begin(), add.end()), add.end());
   // Drop the pairs already listed.
@@ -491,23 +505,33 @@ void System::rebuild_if_needed(bool force, bool moved) {
     if (frictional() && !hist_.empty()) renumber_pairs(ns);
   }
   const int nt = threads_for(n);
+  // The rebuild's parallel loops run on the step's team (no second pool of OpenMP threads
+  // waiting, spinning or sleeping next to it, eleventh session): grains in nt equal ranges.
+  Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
+  const TeamRun team_run = [tm](const std::function<void(std::size_t)>& job) { tm->run(job); };
+  auto for_grains = [&](auto&& body) {
+    if (!tm) return body(std::size_t{0}, n);
+    const auto k = static_cast<std::size_t>(nt);
+    tm->run([&](std::size_t t) { body(n * t / k, n * (t + 1) / k); });
+  };
   // The new list and its per-pair arrays go into the buffers of the list before the last (swapped
   // in below), so that a rebuild reuses their memory instead of allocating, zeroing and
   // page-faulting fresh vectors (eighth session).
   PairList& fresh = rb_list_;
   fresh.j.reserve(pairs_.size());  // size hint for build_pairs
-  build_pairs(p, box, skin, fresh, nt);
+  build_pairs(p, box, skin, fresh, nt, tm ? &team_run : nullptr);
   const std::size_t np = fresh.size();
   // c_n (pair_damping), with xi(e_n) computed once.
   const double two_xi = 2.0 * damping_ratio(params.en);
   std::vector<double>& cn = rb_cn_;
   cn.resize(np);  // every entry is written below
-#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
-  for (std::size_t i = 0; i < n; ++i)
-    for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
-      const auto j = static_cast<std::size_t>(fresh.j[static_cast<std::size_t>(k)]);
-      cn[static_cast<std::size_t>(k)] = pair_damping(i, j, two_xi);
-    }
+  for_grains([&](std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < i1; ++i)
+      for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
+        const auto j = static_cast<std::size_t>(fresh.j[static_cast<std::size_t>(k)]);
+        cn[static_cast<std::size_t>(k)] = pair_damping(i, j, two_xi);
+      }
+  });
   std::vector<double>& delta = rb_delta_;
   std::vector<double>& f = rb_f_;
   delta.assign(np, 0.0), f.assign(3 * np, 0.0);
@@ -516,21 +540,22 @@ void System::rebuild_if_needed(bool force, bool moved) {
     std::vector<double>& h = rb_h_;
     h.assign(3 * np, 0.0);
     if (!hist_.empty()) {
-#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1)
-      for (std::size_t i = 0; i < n; ++i) {
-        int a = pairs_.start[i];
-        const int a_end = pairs_.start[i + 1];
-        for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
-          const int j = fresh.j[static_cast<std::size_t>(k)];
-          while (a < a_end && pairs_.j[static_cast<std::size_t>(a)] < j) ++a;
-          if (a < a_end && pairs_.j[static_cast<std::size_t>(a)] == j) {
-            for (int c = 0; c < 3; ++c)
-              h[3 * static_cast<std::size_t>(k) + c] = hist_[3 * static_cast<std::size_t>(a) + c];
-            // The overlap too: the pair loop relies on "overlap 0 implies zero history".
-            delta[static_cast<std::size_t>(k)] = pair_delta_[static_cast<std::size_t>(a)];
+      for_grains([&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) {
+          int a = pairs_.start[i];
+          const int a_end = pairs_.start[i + 1];
+          for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
+            const int j = fresh.j[static_cast<std::size_t>(k)];
+            while (a < a_end && pairs_.j[static_cast<std::size_t>(a)] < j) ++a;
+            if (a < a_end && pairs_.j[static_cast<std::size_t>(a)] == j) {
+              for (int c = 0; c < 3; ++c)
+                h[3 * static_cast<std::size_t>(k) + c] = hist_[3 * static_cast<std::size_t>(a) + c];
+              // The overlap too: the pair loop relies on "overlap 0 implies zero history".
+              delta[static_cast<std::size_t>(k)] = pair_delta_[static_cast<std::size_t>(a)];
+            }
           }
         }
-      }
+      });
     }
     hist_.swap(h);
   }
