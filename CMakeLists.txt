@@ -118,3 +118,8 @@ set_tests_properties(slow PROPERTIES TIMEOUT 900)
 # `cmake --build build --target neighbor-bench`).
 add_executable(neighbor-bench EXCLUDE_FROM_ALL bench/neighbor-bench.cpp)
 target_link_libraries(neighbor-bench PRIVATE polyshear_core)
+# bench/core-latency: how far apart the two CPUs are for shared data (bench/threads.sh prints it;
+# `cmake --build build --target core-latency`).
+add_executable(core-latency EXCLUDE_FROM_ALL bench/core-latency.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(core-latency PRIVATE Threads::Threads)

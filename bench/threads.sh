@@ -12,6 +12,9 @@
 # and the medians over the rounds. The series of the two-thread run must equal the one-thread one
 # (md5 of the TSV).
 #
+# Each round also prints the one-way cache-line latency between CPU 0 and 1 (bench/core-latency,
+# eleventh session: 185-211 ns in the VM's slow two-thread state).
+#
 # Usage: bench/threads.sh WORKDIR SHEAR_SIM   (WORKDIR: a run-bench.sh work directory with the packings
 #        poly-le<N>.ckpt)
 # Environment: NS ["20000"], ROUNDS [7], AUTOGROUP_NICE (as in run-bench.sh; with setsid -w).
@@ -37,15 +40,19 @@ run() {  # N threads [cpu] -> wall ns per particle-step; the TSV in $tmp/o<threa
   "${pin[@]}" "$SIM" --resume "$WORK/poly-le$1.ckpt" --any-version --threads "$2" --quiet --tsv >"$tmp/o$2.tsv" 2>"$tmp/o.err"
   grep 'shear:' "$tmp/o.err" | sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/'
 }
-printf "%-5s %6s %9s %9s %9s %9s %8s %11s %s\n" round N "1thr cpu0" "1thr cpu1" "2thr" speed-up ceiling efficiency "md5 2thr = 1thr"
+# The one-way cache-line latency between CPU 0 and 1 in each round (bench/core-latency, next to the
+# shear-sim binary or LATENCY=path; "-" when not built: cmake --build build --target core-latency).
+LAT=${LATENCY:-$(dirname "$SIM")/core-latency}
+lat() { if [ -x "$LAT" ]; then "$LAT" 0 1 | sed -E 's/.*latency ([0-9]+) ns.*/\1/'; else echo -; fi; }
+printf "%-5s %6s %9s %9s %9s %9s %8s %11s %7s %s\n" round N "1thr cpu0" "1thr cpu1" "2thr" speed-up ceiling efficiency "lat ns" "md5 2thr = 1thr"
 for n in $NS; do
   [ -s "$WORK/poly-le$n.ckpt" ] || { echo "threads: $WORK/poly-le$n.ckpt missing (run bench/run-bench.sh $WORK first)" >&2; exit 2; }
   for r in $(seq 1 "$ROUNDS"); do
-    a=$(run "$n" 1 0); b=$(run "$n" 1 1); c=$(run "$n" 2)
+    a=$(run "$n" 1 0); b=$(run "$n" 1 1); c=$(run "$n" 2); l=$(lat)
     same=$(cmp -s "$tmp/o1.tsv" "$tmp/o2.tsv" && echo yes || echo NO)
-    awk -v r="$r" -v n="$n" -v a="$a" -v b="$b" -v c="$c" -v s="$same" 'BEGIN {
+    awk -v r="$r" -v n="$n" -v a="$a" -v b="$b" -v c="$c" -v s="$same" -v l="$l" 'BEGIN {
       f = a < b ? a : b; ti = 1 / (1 / a + 1 / b);
-      printf "%-5s %6s %9.2f %9.2f %9.2f %9.2f %8.2f %11.2f %s\n", r, n, a, b, c, f / c, f / ti, ti / c, s }' | tee -a "$tmp/rows"
+      printf "%-5s %6s %9.2f %9.2f %9.2f %9.2f %8.2f %11.2f %7s %s\n", r, n, a, b, c, f / c, f / ti, ti / c, l, s }' | tee -a "$tmp/rows"
   done
 done
 for n in $NS; do

@@ -396,6 +396,15 @@ bool list_covers(const System& s) {
     }
   return true;
 }
+// An empty Lees-Edwards box sheared at `rate` (1/s), with gas()'s contact parameters.
+System empty_le(double lx, double ly, double lz, double rate) {
+  System s;
+  s.box = Box{lx, ly, lz, true};
+  s.box.lees_edwards = true;
+  s.box.le_velocity = rate * lz;
+  s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.5};
+  return s;
+}
 bool same_grains(const System& a, const System& b) {
   bool same = a.dissipated == b.dissipated && a.p.size() == b.p.size();
   for (std::size_t i = 0; same && i < a.p.size(); ++i)
@@ -414,11 +423,7 @@ TEST_SUITE("unit/dem") {
     // 2 s r_max reaches the skin: every ceil(skin / (2 r_max rate dt)) = 625 steps, i.e. 3 times
     // in 2000 steps. (Measured in the lab frame, the top grain moves 0.04 skin per step.)
     const double rate = 100, dt = 1e-6, r = 0.004, lz = 0.1;
-    System s;
-    s.box = Box{0.02, 0.02, lz, true};
-    s.box.lees_edwards = true;
-    s.box.le_velocity = rate * lz;
-    s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.5};
+    System s = empty_le(0.02, 0.02, lz, rate);
     Rng rng(5);
     for (int k = 0; k < 10; ++k) s.p.add(0.02 * rng.uniform(), 0.02 * rng.uniform(), (k + 0.5) * 0.01, r, 2500);
     for (std::size_t i = 0; i < s.p.size(); ++i) s.p.vx[i] = rate * s.p.z[i];
@@ -439,11 +444,7 @@ TEST_SUITE("unit/dem") {
     // the strain term of the check (2 s r_max) can bring the pair into the list in time; with a
     // skin of 4 mm it is listed from the start.
     auto pair = [](double skin) {
-      System s;
-      s.box = Box{0.1, 0.05, 0.03, true};
-      s.box.lees_edwards = true;
-      s.box.le_velocity = 100 * s.box.lz;
-      s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.5};
+      System s = empty_le(0.1, 0.05, 0.03, 100);
       s.p.add(0.03, 0.025, 0.012, 0.004, 2500);
       s.p.add(0.022, 0.025, 0.018, 0.004, 2500);
       for (std::size_t i = 0; i < 2; ++i) s.p.vx[i] = 100 * s.p.z[i];
@@ -467,11 +468,7 @@ TEST_SUITE("unit/dem") {
     // Lees-Edwards boundary after 500 steps, with shift lz / 2 it does not.
     const double rate = 100, dt = 1e-6, lz = 0.1;
     auto column = [&](double shift) {
-      System s;
-      s.box = Box{0.03, 0.03, lz, true};
-      s.box.lees_edwards = true;
-      s.box.le_velocity = rate * lz;
-      s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.5};
+      System s = empty_le(0.03, 0.03, lz, rate);
       Rng rng(9);
       for (int k = 0; k < 12; ++k) {
         double z = (k == 6 ? lz - 0.001 : (k + 0.3) * lz / 12) - shift;
