@@ -1429,6 +1429,8 @@ void System::step_impl(const Law& law) {
 #pragma omp simd
         for (std::size_t i = c0; i < c1; ++i) {
           const double x = PX[i], y = PY[i], z = PZ[i];
+          // (x - XR lies in (-lx, lx); with |strain ZR| > lx / 2, possible only in a box much
+          // taller than wide, near_image_select may leave |dx| >= lx / 2: a rebuild, never a miss.)
           const double ex = x - XR[i] - strain * ZR[i], ey = y - YR[i], ez = z - ZR[i];
           const double dx = near_image_select(ex, lx, hx), dy = near_image_select(ey, ly, hy);
           const double dz = near_image_select(ez, lzp, hz);
