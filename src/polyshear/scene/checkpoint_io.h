@@ -29,7 +29,7 @@ inline void read_checkpoint_header(std::istream& is, const char* magic, bool any
   // read, not even with any_version).
   if (m[7] != magic[7])
     throw RuntimeFailure(std::string("--resume: a ") + what + " checkpoint of layout " + m[7] + ", this build reads layout " +
-                         magic[7] + " (written by an older build; rerun it)");
+                         magic[7] + " (written by another build: make it again with this one)");
   const std::string ver = dem::get_str(is);
   if (ver != version_string && !any_version)
     throw RuntimeFailure("--resume: checkpoint written by version " + ver + ", this is " + version_string);
