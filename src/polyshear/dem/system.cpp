@@ -1,6 +1,9 @@
 #include "polyshear/dem/system.h"
 
 #include <algorithm>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 #include <climits>
 #include <chrono>
 #include <cmath>
@@ -1105,8 +1108,22 @@ void System::fill_ghosts(std::size_t t, std::size_t team) {
     for (std::size_t e = gcopy_start_[ob]; e < gcopy_start_[ob + 1]; ++e) {
       const GhostCopy& c = gcopy_[e];
       Ghost& gh = ghost_[static_cast<std::size_t>(c.b)][static_cast<std::size_t>(c.s)];
+#if defined(__SSE2__)
+      // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
+      // normal store would first fetch each of them back (one round trip per line).
+      const auto* src_g = reinterpret_cast<const __m128i*>(&pack_[static_cast<std::size_t>(c.i)]);
+      const auto* src_v = reinterpret_cast<const __m128i*>(&vel_[static_cast<std::size_t>(c.i)]);
+      auto* dst_g = reinterpret_cast<__m128i*>(&gh.g);
+      auto* dst_v = reinterpret_cast<__m128i*>(&gh.v);
+      for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_g + w, _mm_load_si128(src_g + w));
+      for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_v + w, _mm_load_si128(src_v + w));
+#else
       gh.g = pack_[static_cast<std::size_t>(c.i)], gh.v = vel_[static_cast<std::size_t>(c.i)];
+#endif
     }
+#if defined(__SSE2__)
+  _mm_sfence();  // (before the barrier that publishes the ghosts)
+#endif
 }
 
 void System::finish_pairs() {
