@@ -181,6 +181,12 @@ class Team {
 
 
 namespace {
+/// job(t) on every thread t of the team, or job(0) on the caller when there is none (one thread).
+void run_on(Team* tm, const std::function<void(std::size_t)>& job) {
+  if (tm) tm->run(job);
+  else job(0);
+}
+
 /// The two largest values of a set (order-independent, so an OpenMP reduction of it gives the
 /// same result for every thread count).
 struct Top2 {
@@ -441,8 +447,7 @@ bool System::partial_rebuild() {
     }
   }
   };
-  if (tm) tm->run(search);
-  else search(0);
+  run_on(tm, search);
   for (const auto& v : found) add.insert(add.end(), v.begin(), v.end());
   std::sort(add.begin(), add.end());
   add.erase(std::unique(add.begin(), add.end()), add.end());
@@ -513,9 +518,8 @@ void System::rebuild_if_needed(bool force, bool moved) {
   Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
   const TeamRun team_run = [tm](const std::function<void(std::size_t)>& job) { tm->run(job); };
   auto for_grains = [&](auto&& body) {
-    if (!tm) return body(std::size_t{0}, n);
-    const auto k = static_cast<std::size_t>(nt);
-    tm->run([&](std::size_t t) { body(n * t / k, n * (t + 1) / k); });
+    const std::size_t k = tm ? static_cast<std::size_t>(nt) : 1;
+    run_on(tm, [&](std::size_t t) { body(n * t / k, n * (t + 1) / k); });
   };
   // The new list and its per-pair arrays go into the buffers of the list before the last (swapped
   // in below), so that a rebuild reuses their memory instead of allocating, zeroing and
@@ -1318,10 +1322,7 @@ void System::step_impl(const Law& law) {
   auto sync = [tm] {
     if (tm) tm->barrier();
   };
-  auto run = [tm](const std::function<void(std::size_t)>& job) {
-    if (tm) tm->run(job);
-    else job(0);
-  };
+  auto run = [tm](const std::function<void(std::size_t)>& job) { run_on(tm, job); };
   // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team.
   auto tail = [&](std::size_t t, std::size_t team, double reach_extra) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list

@@ -1,7 +1,8 @@
 #pragma once
 /// Frame of the scenes' checkpoints (ShearCell, LeBox): an 8-byte magic naming the scene (its
-/// last character the number of the layout), the version string, the scene's fields, the run writer's state, the magic again. Only the same
-/// build reads a checkpoint back (any_version: a benchmark aid for builds with the same layout).
+/// last character the number of the layout), the version string, the scene's fields, the run
+/// writer's state, the magic again. Only the same build reads a checkpoint back (any_version: a
+/// benchmark aid for builds with the same layout).
 #include <cstring>
 #include <istream>
 #include <ostream>
