@@ -236,10 +236,8 @@ struct PairGeo {
 /// touch; see boundary_weight), 2 = contact.
 struct PairEval {
   int kind;
-  double fx, fy, fz;  // force on i (N)
-  double cx, cy, cz;  // n x f (contacts of laws with history)
-  double delta;       // overlap (m)
-  double diss;        // energy dissipated in the step (J)
+  double fx, fy, fz;  // force on i (N; kind 1)
+  double diss;        // energy dissipated in the step (J; kind 1)
 };
 
 /// The kept pairs of a batch between the stages of the pair loop (System::pair_block): their
@@ -260,10 +258,10 @@ inline double spring_energy(double kt, const double* h) {
   return 0.5 * kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
 }
 
-/// First stage of a pair evaluation (eval_pair): the geometry and kinematics of the pair of grains
-/// i and j (packed positions, radii and velocities pi, pj, vi, vj) with damping coefficient cn.
-/// Sets o.kind; for kind 1 (dashpot share only) o is complete, for kind 2 (contact) c holds what
-/// the contact law reads (pair_law completes o).
+/// The first stage of a pair evaluation (the contact law on a batch, Law::evaluate_batch, is the
+/// second): the geometry and kinematics of the pair of grains i and j (packed positions, radii
+/// and velocities pi, pj, vi, vj) with damping coefficient cn. Sets o.kind; for kind 1 (dashpot
+/// share only) o is complete, for kind 2 (contact) c holds what the contact law reads.
 [[gnu::always_inline]] inline void pair_geometry(const PairGeo& g, const PackedGrain& pi, const PackedGrain& pj,
                                                  const PackedVelocity& vi, const PackedVelocity& vj, double cn,
                                                  ContactKinematics& c, PairEval& o) {
@@ -317,31 +315,6 @@ inline double spring_energy(double kt, const double* h) {
   o.kind = 2;
 }
 
-/// Second stage (kind 2): the contact law on c; h is the pair's tangential history (laws with
-/// history), updated in place.
-template <class Law>
-[[gnu::always_inline]] inline void pair_law(const Law& law, double dt, const ContactKinematics& c, double* h,
-                                            PairEval& o) {
-  double fx, fy, fz, fn, de;
-  law.evaluate(c, dt, h, fx, fy, fz, fn, de);
-  o.diss = de;
-  o.delta = c.delta;
-  o.fx = fx, o.fy = fy, o.fz = fz;
-  if constexpr (Law::kHistory) {
-    o.cx = c.ny * fz - c.nz * fy, o.cy = c.nz * fx - c.nx * fz, o.cz = c.nx * fy - c.ny * fx;
-  }
-}
-
-/// Evaluates the pair of grains i and j (both stages); h is its tangential history (laws with
-/// history), updated in place for a contact (the caller clears it otherwise).
-template <class Law>
-[[gnu::always_inline]] inline void eval_pair(const Law& law, const PairGeo& g, const PackedGrain& pi,
-                                             const PackedGrain& pj, const PackedVelocity& vi,
-                                             const PackedVelocity& vj, double cn, double* h, PairEval& o) {
-  ContactKinematics c;
-  pair_geometry(g, pi, pj, vi, vj, cn, c, o);
-  if (o.kind == 2) pair_law(law, g.dt, c, h, o);
-}
 }  // namespace
 
 void System::initialise() {
@@ -679,8 +652,14 @@ void System::update_blocks(int nt) {
   const std::size_t nb = static_cast<std::size_t>(std::max(nt, 1));
   blk_.assign(nb + 1, n);
   blk_[0] = 0;
-  // Boundaries at chunk starts, about equal cost per block: its rows' pairs, the cross pairs it
-  // receives (evaluated twice, see pair_block) and half a pair per grain (the integrator).
+  // Boundaries at chunk starts, about equal cost per block of the step's part after the mid-step
+  // barrier (the pair forces and the second half kick): its rows' pairs, the cross pairs it
+  // receives (evaluated twice, see pair_block) and 0.15 pair per grain (the kick: 1.8 ns per
+  // grain against 13.5 ns per listed pair at 20000 grains, one thread). The drift before the
+  // barrier is not balanced: the wall time of the two phases is max(drift) + max(tail), and a
+  // grain moved between blocks shifts less drift (~7 ns) than tail (~25 ns), so the tail's
+  // balance gives the shorter step (twelfth session: 2 threads at 20000 grains, 25.9-26.2 ->
+  // 25.0-25.3 ns per particle-step against a balance of the whole step).
   // X[m]: pairs crossing the chunk boundary m kChunk (i < m kChunk <= j).
   const std::size_t nc = (n + kChunk - 1) / kChunk;
   std::vector<double> X(nc + 2, 0.0);
@@ -692,7 +671,7 @@ void System::update_blocks(int nt) {
       }
     for (std::size_t m = 1; m < X.size(); ++m) X[m] += X[m - 1];
   }
-  auto F = [&](std::size_t c) { return static_cast<double>(pairs_.start[c]) + 0.5 * static_cast<double>(c); };
+  auto F = [&](std::size_t c) { return static_cast<double>(pairs_.start[c]) + 0.15 * static_cast<double>(c); };
   auto cost = [&](std::size_t a, std::size_t e) { return F(e) - F(a) + X[a / kChunk]; };
   // Shares of the modelled cost: equal at first; then, at every rebuild, each block's share scaled
   // by (mean busy time / its busy time)^(1/2) since the last split (damped; ratio clamped to
@@ -734,7 +713,7 @@ void System::update_blocks(int nt) {
     for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i)
       for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
         const int j = pairs_.j[static_cast<std::size_t>(k)];
-        if (static_cast<std::size_t>(j) >= blk_[b + 1]) xin_.push_back({j, k, static_cast<int>(i), static_cast<int>(q++), 0});
+        if (static_cast<std::size_t>(j) >= blk_[b + 1]) xin_.push_back({j, k, static_cast<int>(i), static_cast<int>(q++), 0, pair_cn_[static_cast<std::size_t>(k)]});
       }
   }
   xq_start_[nb] = q;
@@ -924,34 +903,54 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   };
   std::fill(FX + b0, FX + b1, 0.0), std::fill(FY + b0, FY + b1, 0.0), std::fill(FZ + b0, FZ + b1, 0.0);
   std::fill(TX + b0, TX + b1, 0.0), std::fill(TY + b0, TY + b1, 0.0), std::fill(TZ + b0, TZ + b1, 0.0);
-  // The j side of the cross pairs into this block (pairs of earlier blocks' rows, increasing k).
-  for (std::size_t e = xin_start_[b]; e < xin_start_[b + 1]; ++e) {
-    const CrossIn& c = xin_[e];
-    const auto m = static_cast<std::size_t>(c.m), k = static_cast<std::size_t>(c.k);
-    double h[3] = {0, 0, 0};
-    if constexpr (Law::kHistory) h[0] = XR[3 * e], h[1] = XR[3 * e + 1], h[2] = XR[3 * e + 2];
-    const Ghost& gi = GH[c.slot];
-    PairEval o;
-    eval_pair(law, g, gi.g, PK[m], gi.v, PV[m], CN[k], Law::kHistory ? h : nullptr, o);
-    if (o.kind == 0) continue;
-    FX[m] -= o.fx, FY[m] -= o.fy, FZ[m] -= o.fz;
-    if constexpr (Law::kHistory) {
-      if (o.kind == 2) {
-        const double aj = R[m] - 0.5 * o.delta;
-        TX[m] += aj * o.cx, TY[m] += aj * o.cy, TZ[m] += aj * o.cz;
+  Staged st{};  // zeroed: the law reads every lane of a batch (other kinds keep their values)
+  // The j side of the cross pairs into this block (pairs of earlier blocks' rows, increasing k),
+  // in batches as the rows below: the geometry of every entry, the contact law on the batch
+  // (Law::evaluate_batch, evaluate()'s bits in every lane: the bits of the row thread's
+  // evaluation of the same pair), then the sums onto m in entry order.
+  for (std::size_t e0 = xin_start_[b], e_end = xin_start_[b + 1]; e0 < e_end; e0 += kBatch) {
+    const std::size_t nbt = std::min(e_end - e0, kBatch);
+    for (std::size_t c = 0; c < nbt; ++c) {
+      const CrossIn& x = xin_[e0 + c];
+      const auto m = static_cast<std::size_t>(x.m);
+      const Ghost& gi = GH[x.slot];
+      ContactKinematics ck;
+      PairEval o;
+      pair_geometry(g, gi.g, PK[m], gi.v, PV[m], x.cn, ck, o);
+      st.kind[c] = o.kind;
+      if (o.kind == 1) {
+        st.fx[c] = o.fx, st.fy[c] = o.fy, st.fz[c] = o.fz;
+      } else if (o.kind == 2) {
+        st.set(c, ck);
+        if constexpr (Law::kHistory) {
+          const std::size_t e = e0 + c;
+          st.hx[c] = XR[3 * e], st.hy[c] = XR[3 * e + 1], st.hz[c] = XR[3 * e + 2];
+        }
+      }
+    }
+    law.evaluate_batch(st, nbt, g.dt);
+    for (std::size_t c = 0; c < nbt; ++c) {
+      const int kind = st.kind[c];
+      if (kind == 0) continue;
+      const auto m = static_cast<std::size_t>(xin_[e0 + c].m);
+      FX[m] -= st.fx[c], FY[m] -= st.fy[c], FZ[m] -= st.fz[c];
+      if constexpr (Law::kHistory) {
+        if (kind == 2) {
+          const double aj = R[m] - 0.5 * st.delta[c];
+          TX[m] += aj * st.cx[c], TY[m] += aj * st.cy[c], TZ[m] += aj * st.cz[c];
+        }
       }
     }
   }
   std::size_t my_fail = np;
   // The rows, in two compiled variants: with cross pairs (threads) and without (one block).
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
-  // pairs that can do anything in this step: those within the exact reach test of eval_pair (the
+  // pairs that can do anything in this step: those within the exact reach test of pair_geometry (the
   // same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz and cross pairs
   // are always kept), and those that touched before (PD != 0: they must be cleared). Every other
   // pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
   // order, each grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
-  Staged st{};  // zeroed: the law reads every lane of a batch (other kinds keep their values)
   auto rows = [&](auto cross_pairs) {
     constexpr bool kCross = decltype(cross_pairs)::value;
     std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
@@ -1375,7 +1374,6 @@ void System::step_impl(const Law& law) {
   run([&](std::size_t t) {
     const std::size_t team = tm ? tm->size() : 1;
     const std::size_t nb = blk_.size() - 1;
-    const auto td = team > 1 ? Clock::now() : Clock::time_point{};
     {
       const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
       const bool pz = box.periodic_z;
@@ -1474,7 +1472,6 @@ void System::step_impl(const Law& law) {
       slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm, slots_[t].qm = qm, slots_[t].bad_pos = pos_bad;
       if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
     }
-    if (team > 1) slots_[t].busy += seconds(td, Clock::now());  // the drift's share of the balance
     sync();
     // The list check, by every thread from the same slots in the same order (the same decision),
     // so that no second barrier is needed: the master's serial part below writes nothing the other

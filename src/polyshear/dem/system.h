@@ -237,6 +237,7 @@ class System {
   struct CrossIn {
     int m, k, i, q;  // grain of the block, pair, row grain, cross index
     int slot;        // ghost slot of i in the block's ghosts
+    double cn;       // the pair's c_n (a copy: pair_cn_[k] lies in the row thread's part of the list)
   };
   struct CrossOut {
     int slot;   // ghost slot of j in the row block's ghosts
@@ -256,7 +257,7 @@ class System {
     std::size_t fail = 0;         // first pair with a too large overlap (np: none)
     int bad = 0;                  // a non-finite state or a grain through a wall
     int bad_pos = 0;              // the drift: a non-finite position
-    double busy = 0;              // seconds of work (drift, pair forces, second kick) since update_blocks
+    double busy = 0;              // seconds of work after the mid-step barrier (pair forces, second kick) since update_blocks
   };
   std::vector<std::size_t> blk_;
   // Threads: every block's share of the modelled cost (update_blocks), corrected at every rebuild
