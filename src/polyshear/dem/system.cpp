@@ -39,6 +39,13 @@ namespace {
 /// to that maximum from the start gives every run the heap's staggered layout. Results are not
 /// affected (addresses only).
 [[maybe_unused]] const bool kHeapArrays = mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1;
+/// With the threshold set, glibc no longer adjusts M_TRIM_THRESHOLD either, which stays at 128
+/// KiB: every free at the top of the heap (the buffers a rebuild releases or outgrows) gave the
+/// pages back to the kernel, and the next rebuild faulted them in again, ~7 us per page on this
+/// VM (twelfth session: 1.3-1.9 ms for one 800 KB per-pair array at 20000 grains). A threshold of
+/// 1 GiB keeps freed memory in the heap for the next allocation; the peak resident size, which
+/// the rebuilds reach anyway, does not change (27.0 against 27.3 MiB at 20000 grains).
+[[maybe_unused]] const bool kHeapKept = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
 #endif
 using Clock = std::chrono::steady_clock;
 inline double seconds(Clock::time_point a, Clock::time_point b) {
@@ -435,44 +442,53 @@ bool System::partial_rebuild() {
   ++partial_rebuilds;
   wall_cand_valid_ = false;
   if (add.empty()) return true;
-  // Merge the new pairs into the rows (rows stay sorted by j), with their per-pair arrays: c_n
-  // as a full rebuild computes it, no history, no overlap, no force.
-  const std::size_t np = pairs_.size(), nq = np + add.size();
+  // Insert the new pairs into the rows (rows stay sorted by j), with their per-pair arrays: c_n
+  // as a full rebuild computes it, no history, no overlap, no force. In place: the elements after
+  // an insertion point move up, run by run from the end (the list the old merge into fresh
+  // buffers made, element for element: it copied every per-pair array for the one new pair a
+  // partial rebuild adds on average at 20000 grains; twelfth session).
+  const std::size_t np = pairs_.size(), na = add.size(), nq = np + na;
   const double two_xi = 2.0 * damping_ratio(params.en);
   const bool fr = frictional() && hist_.size() == 3 * np;
-  PairList& q = rb_list_;
-  q.start.assign(n + 1, 0), q.j.resize(nq);
-  rb_cn_.resize(nq), rb_delta_.resize(nq), rb_f_.resize(3 * nq);
-  if (fr) rb_h_.resize(3 * nq);
-  std::size_t u = 0, o = 0;  // next new pair, next output slot
-  for (std::size_t i = 0; i < n; ++i) {
-    q.start[i] = static_cast<int>(o);
-    int kk = pairs_.start[i];
-    const int ke = pairs_.start[i + 1];
-    for (;; ++o) {
-      const bool new_here = u < add.size() && static_cast<std::size_t>(add[u].first) == i;
-      if (kk >= ke && !new_here) break;
-      if (!new_here || (kk < ke && pairs_.j[static_cast<std::size_t>(kk)] < add[u].second)) {
-        const auto ko = static_cast<std::size_t>(kk++);
-        q.j[o] = pairs_.j[ko], rb_cn_[o] = pair_cn_[ko], rb_delta_[o] = pair_delta_[ko];
-        for (std::size_t c = 0; c < 3; ++c) rb_f_[3 * o + c] = pair_f_[3 * ko + c];
-        if (fr)
-          for (std::size_t c = 0; c < 3; ++c) rb_h_[3 * o + c] = hist_[3 * ko + c];
-      } else {
-        const auto jn = static_cast<std::size_t>(add[u].second);
-        q.j[o] = add[u++].second;
-        rb_cn_[o] = pair_damping(i, jn, two_xi), rb_delta_[o] = 0;
-        for (std::size_t c = 0; c < 3; ++c) rb_f_[3 * o + c] = 0;
-        if (fr)
-          for (std::size_t c = 0; c < 3; ++c) rb_h_[3 * o + c] = 0;
-      }
-    }
+  std::vector<std::size_t>& at = pr_at_;  // old index before which new pair u goes (non-decreasing)
+  at.resize(na);
+  for (std::size_t u = 0; u < na; ++u) {
+    const auto a = static_cast<std::size_t>(add[u].first);
+    const auto row = pairs_.j.begin();
+    at[u] = static_cast<std::size_t>(
+        std::lower_bound(row + pairs_.start[a], row + pairs_.start[a + 1], add[u].second) - row);
   }
-  q.start[n] = static_cast<int>(o);
-  std::swap(pairs_, q);
-  pair_cn_.swap(rb_cn_), pair_delta_.swap(rb_delta_), pair_f_.swap(rb_f_);
-  if (fr) hist_.swap(rb_h_);
-  release_large_rebuild_buffers();
+  // Room for nq pairs (w values each), with slack so that the next partial rebuilds fit too.
+  auto make_room = [&](auto& v, std::size_t w) {
+    if (v.capacity() < w * nq) v.reserve(w * (nq + nq / 64 + 64));
+    v.resize(w * nq);
+  };
+  // Old element e with at[u] <= e < at[u + 1] has u + 1 new pairs before it.
+  auto shift = [&](auto& v, std::size_t w) {
+    std::size_t end = np;
+    for (std::size_t u = na; u-- > 0;) {
+      std::copy_backward(v.begin() + static_cast<std::ptrdiff_t>(w * at[u]),
+                         v.begin() + static_cast<std::ptrdiff_t>(w * end),
+                         v.begin() + static_cast<std::ptrdiff_t>(w * (end + u + 1)));
+      end = at[u];
+    }
+  };
+  make_room(pairs_.j, 1), make_room(pair_cn_, 1), make_room(pair_delta_, 1), make_room(pair_f_, 3);
+  shift(pairs_.j, 1), shift(pair_cn_, 1), shift(pair_delta_, 1), shift(pair_f_, 3);
+  if (fr) make_room(hist_, 3), shift(hist_, 3);
+  for (std::size_t u = 0; u < na; ++u) {
+    const std::size_t o = at[u] + u;
+    const auto a = static_cast<std::size_t>(add[u].first), b = static_cast<std::size_t>(add[u].second);
+    pairs_.j[o] = add[u].second;
+    pair_cn_[o] = pair_damping(a, b, two_xi), pair_delta_[o] = 0;
+    for (std::size_t c = 0; c < 3; ++c) pair_f_[3 * o + c] = 0;
+    if (fr)
+      for (std::size_t c = 0; c < 3; ++c) hist_[3 * o + c] = 0;
+  }
+  for (std::size_t i = 0, u = 0; i <= n; ++i) {
+    while (u < na && static_cast<std::size_t>(add[u].first) < i) ++u;
+    pairs_.start[i] += static_cast<int>(u);
+  }
   blk_threads_ = -1;
   return true;
 }

@@ -227,6 +227,7 @@ class System {
   std::vector<std::pair<double, int>> pr_top_;
   std::vector<int> pr_fast_;
   std::vector<std::pair<int, int>> pr_add_;
+  std::vector<std::size_t> pr_at_;  // the insertion points of pr_add_ in the list
   std::vector<std::vector<std::pair<int, int>>> pr_found_;  // per thread
   // Threads (step_impl, pair_block): row blocks (boundaries, multiples of kChunk), one per thread;
   // the cross pairs (row i in an earlier block than j) numbered q in pair order (xq_start_: the
