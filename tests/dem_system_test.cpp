@@ -543,4 +543,18 @@ TEST_SUITE("unit/dem") {
     CHECK(part.rebuilds < full.rebuilds);
     CHECK(same_grains(full, part));
   }
+
+  TEST_CASE("partial rebuilds: the search by chunk boxes lists every pair within reach (periodic box, fast grains through every face)") {
+    // 1000 grains: storage sorting is on, so the chunks of partial_rebuild's search are compact
+    // and most of them are skipped (axis_gap). Sixteen fast grains cross the periodic faces in x,
+    // y and z; a chunk box that did not account for the images would leave out their pairs
+    // across a face.
+    System s = gas(1000, 0.001, 0.002, 0.3, 0.5, 0.5, 47);
+    for (std::size_t i = 0; i < s.p.size(); i += 61) s.p.vx[i] = 3, s.p.vy[i] = -2, s.p.vz[i] = 4;
+    s.partial_rebuild_max = 16;
+    bool covered = true;
+    for (int k = 0; k < 1500 && covered; ++k) s.step(), covered = list_covers(s);
+    CHECK(covered);
+    CHECK(s.partial_rebuilds > 10);
+  }
 }

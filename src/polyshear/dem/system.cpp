@@ -343,6 +343,35 @@ void System::initialise() {
   if (!failure_.empty()) throw RuntimeFailure("initial state: " + failure_);
 }
 
+namespace {
+/// The smallest distance |q - p| along an axis over q in [lo, hi] (periodic with length L: over
+/// every image of the interval, the references lying within (-2L, 2L) of each other), a lower
+/// bound of every per-grain separation test of partial_rebuild's search for the grains whose
+/// references lie in the interval.
+inline double axis_gap(double p, double lo, double hi, double L, bool periodic) {
+  const double a = lo - p, b = hi - p;
+  if (!periodic) return std::max({0.0, a, -b});
+  double g = HUGE_VAL;
+  for (int m = -2; m <= 2; ++m) g = std::min(g, std::max({0.0, a + m * L, -(b + m * L)}));
+  return g;
+}
+}  // namespace
+
+void System::refresh_search_boxes() {
+  const std::size_t n = p.size(), nc = (n + kSearchChunk - 1) / kSearchChunk;
+  search_box_.assign(7 * nc, 0.0);
+  for (std::size_t c = 0; c < nc; ++c) {
+    double* B = &search_box_[7 * c];
+    B[0] = B[2] = B[4] = HUGE_VAL, B[1] = B[3] = B[5] = -HUGE_VAL;
+    for (std::size_t i = c * kSearchChunk; i < std::min(n, (c + 1) * kSearchChunk); ++i) {
+      B[0] = std::min(B[0], x_ref_[i]), B[1] = std::max(B[1], x_ref_[i]);
+      B[2] = std::min(B[2], y_ref_[i]), B[3] = std::max(B[3], y_ref_[i]);
+      B[4] = std::min(B[4], z_ref_[i]), B[5] = std::max(B[5], z_ref_[i]);
+      B[6] = std::max(B[6], p.radius[i]);
+    }
+  }
+}
+
 bool System::partial_rebuild() {
   const std::size_t n = p.size();
   const auto kmax = static_cast<std::size_t>(partial_rebuild_max);
@@ -381,11 +410,16 @@ bool System::partial_rebuild() {
   fast.clear();
   for (std::size_t c = 0; c < k; ++c) fast.push_back(top[c].second);
   std::sort(fast.begin(), fast.end());
+  if (search_box_.size() != 7 * ((n + kSearchChunk - 1) / kSearchChunk)) refresh_search_boxes();
   for (int f : fast) {
     const auto i = static_cast<std::size_t>(f);
     double xr = p.x[i] - strain * p.z[i];
     Box::wrap1(xr, lx);
     x_ref_[i] = xr, y_ref_[i] = p.y[i], z_ref_[i] = p.z[i];
+    double* B = &search_box_[7 * (i / kSearchChunk)];  // (boxes only grow until the full build)
+    B[0] = std::min(B[0], xr), B[1] = std::max(B[1], xr);
+    B[2] = std::min(B[2], p.y[i]), B[3] = std::max(B[3], p.y[i]);
+    B[4] = std::min(B[4], p.z[i]), B[5] = std::max(B[5], p.z[i]);
   }
   Box built = box;  // the images of the last full build
   if (built.lees_edwards) {
@@ -398,8 +432,12 @@ bool System::partial_rebuild() {
   const double* const YR = y_ref_.data();
   const double* const ZR = z_ref_.data();
   const double* const R = p.radius.data();
-  // Over every reference: the grains in nt equal ranges on the step's team, each with its own
-  // vector (sorted and merged below: the same list for any split).
+  // Over every reference: the chunks of kSearchChunk slots in nt equal ranges on the step's team,
+  // each with its own vector (sorted and merged below: the same list for any split). A chunk is
+  // skipped when the bounding box of its references (search_box_, with its largest radius) lies
+  // beyond every per-grain test along an axis (axis_gap: a lower bound of the tests below, so the
+  // same pairs are found; twelfth session: the search over every reference was half of a
+  // partial rebuild, 0.9 ms per call at 20000 grains).
   const int nt = threads_for(n);
   Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
   std::vector<std::vector<std::pair<int, int>>>& found = pr_found_;
@@ -407,11 +445,21 @@ bool System::partial_rebuild() {
   auto search = [&](std::size_t t) {
   std::vector<std::pair<int, int>>& got = found[t];
   got.clear();
-  const std::size_t j0 = n * t / found.size(), j1 = n * (t + 1) / found.size();
+  const std::size_t nc = (n + kSearchChunk - 1) / kSearchChunk;
+  const std::size_t c0 = nc * t / found.size(), c1 = nc * (t + 1) / found.size();
+  const double* const SB = search_box_.data();
+  const bool le = box.lees_edwards, pz = box.periodic_z;
   for (int f : fast) {
     const auto i = static_cast<std::size_t>(f);
     const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
-    for (std::size_t j = j0; j < j1; ++j) {
+    for (std::size_t ch = c0; ch < c1; ++ch) {
+    const double* const B = SB + 7 * ch;
+    const double reach = ci + B[6];
+    // (x as the test below: not with Lees-Edwards images, whose x shift depends on the pair)
+    if ((!le && axis_gap(xi, B[0], B[1], lx, true) >= reach) || axis_gap(yi, B[2], B[3], ly, true) >= reach ||
+        axis_gap(zi, B[4], B[5], lz, pz) >= reach)
+      continue;
+    for (std::size_t j = ch * kSearchChunk, j1 = std::min(n, (ch + 1) * kSearchChunk); j < j1; ++j) {
       double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
       // A cheap reject by the plain periodic image first, then the exact minimum image.
       const double ax = std::abs(dx), ay = std::abs(dy), az = std::abs(dz);
@@ -424,6 +472,7 @@ bool System::partial_rebuild() {
       built.minimum_image(dx, dy, dz);
       if (dx * dx + dy * dy + dz * dz < cut * cut)
         got.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
+    }
     }
   }
   };
@@ -561,6 +610,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
   pair_f_.swap(f);
   release_large_rebuild_buffers();
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
+  search_box_.clear();  // (made again from these references by the next partial rebuild)
   box.image_travel = 0, box.le_strain = 0;
   list_bound_ = 0;
   r_max_ = p.size() ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
@@ -1658,6 +1708,7 @@ void System::load(std::istream& is) {
   failure_.clear();
   wall_cand_valid_ = false;
   blk_threads_ = -1;
+  search_box_.clear();
 }
 
 }  // namespace polyshear::dem

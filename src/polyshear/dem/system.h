@@ -228,6 +228,13 @@ class System {
   std::vector<int> pr_fast_;
   std::vector<std::pair<int, int>> pr_add_;
   std::vector<std::size_t> pr_at_;  // the insertion points of pr_add_ in the list
+  // partial_rebuild's search: per chunk of kSearchChunk slots, the bounding box of the list
+  // references (x, y, z: lo, hi) and the largest radius; made by the first partial rebuild after
+  // a full build or a load, grown by every refreshed reference. (The drift's Lees-Edwards wrap
+  // moves references by lz in z, periodic, and in x, which the search does not bound there.)
+  static constexpr std::size_t kSearchChunk = 64;
+  std::vector<double> search_box_;
+  void refresh_search_boxes();
   std::vector<std::vector<std::pair<int, int>>> pr_found_;  // per thread
   // Threads (step_impl, pair_block): row blocks (boundaries, multiples of kChunk), one per thread;
   // the cross pairs (row i in an earlier block than j) numbered q in pair order (xq_start_: the
