@@ -252,13 +252,24 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       const int* const CS = g.cell_start.data();
       const int* const IT = g.items.data();
       const Member* const AT = g.at.data();
-      const int jmin = L == li ? static_cast<int>(i) : -1;  // within a level: from the lower index
+      // Within a level every pair is found once: from the grain in the lower z layer (the
+      // layers of the grid cells, with the image: cz + k nz against i's own layer), and within
+      // a layer from the lower index, so the layers below i's are skipped (half the same-level
+      // candidates; twelfth session). The rule is antisymmetric: j within the cut-off sees i
+      // at the opposite layer offset, each range covering the other's cell. When the z range
+      // covers every layer (each cell visited once, without its image), by index alone.
+      const bool by_layer = L == li && !(box.periodic_z && all_z);
+      const int own_layer = static_cast<int>(cell_of[i] / (static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny)));
       for (int q = qa; q <= qb; ++q) {
         int cz = q, k = 0;  // the layer's cell and its image (q = cz + k nz)
         if (box.periodic_z && !all_z) {
           while (cz < 0) cz += g.nz, --k;
           while (cz >= g.nz) cz -= g.nz, ++k;
         }
+        const int dq = cz + k * g.nz - own_layer;
+        if (by_layer && dq < 0) continue;
+        // (the lower index decides within i's layer, and within the level when not by_layer)
+        const int jmin = L != li || (by_layer && dq > 0) ? -1 : static_cast<int>(i);
         // Lees-Edwards: layer q lies in the image k, shifted in x by k le_offset, so its x cells
         // cover xi - k le_offset (all x cells when the z range covers every layer; the plain x
         // cells for k = 0). Each cell is still visited once.
