@@ -544,6 +544,20 @@ TEST_SUITE("unit/dem") {
     CHECK(same_grains(full, part));
   }
 
+  TEST_CASE("Lees-Edwards: run(k) gives bitwise the trajectory of k calls of step() (fused steps)") {
+    // The next step's drift made in this step's pass uses the box advanced from the one after a
+    // rebuild (a full rebuild resets the strain and the image travel).
+    System a = sheared_gas(100, 0.2, 4, true), b = sheared_gas(100, 0.2, 4, true);
+    for (int k = 0; k < 2000; ++k) a.step();
+    for (int k = 0; k < 2000; k += 50) b.run(50);
+    CHECK(a.rebuilds > 5);
+    CHECK(a.partial_rebuilds > 5);
+    CHECK(a.rebuilds == b.rebuilds);
+    CHECK(a.box.le_offset == b.box.le_offset);
+    CHECK(a.box.le_strain == b.box.le_strain);
+    CHECK(same_grains(a, b));
+  }
+
   TEST_CASE("partial rebuilds: the search by chunk boxes lists every pair within reach (periodic box, fast grains through every face)") {
     // 1000 grains: storage sorting is on, so the chunks of partial_rebuild's search are compact
     // and most of them are skipped (axis_gap). Sixteen fast grains cross the periodic faces in x,

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "polyshear/core/errors.h"
 #include "polyshear/core/rng.h"
 #include "polyshear/dem/system.h"
 
@@ -91,6 +92,57 @@ TEST_SUITE("unit/dem") {
         same = same && a.p.x[i] == b.p.x[i] && a.p.z[i] == b.p.z[i] && a.p.vx[i] == b.p.vx[i] &&
                a.p.wy[i] == b.p.wy[i] && a.p.tz[i] == b.p.tz[i];
       CHECK(same);
+    }
+  }
+
+  TEST_CASE("fused steps: run(k) gives bitwise the trajectory of k calls of step(), and the same blow-up messages") {
+    // run() makes each step's second half kick and the next step's drift in one pass (no walls:
+    // the periodic lattice, with full and partial rebuilds and storage sorting), on 1 to 3
+    // threads; runs of 1, 2, 7 and 64 steps.
+    for (const auto& [threads, mu] : {std::pair{1, 0.3}, {2, 0.3}, {3, 0.3}, {2, 0.0}}) {
+      CAPTURE(threads);
+      CAPTURE(mu);
+      System a = lattice(mu, 1, 5, 8, true), b = lattice(mu, threads, 5, 8, true);
+      for (System* s : {&a, &b})  // a few fast grains: partial rebuilds
+        for (std::size_t i = 0; i < s->p.size(); i += 97) s->p.vx[i] = 12, s->p.vz[i] = -9;
+      for (int k = 0; k < 300; ++k) a.step();
+      for (const int m : {1, 2, 7, 64, 1, 64, 7, 2, 64, 64, 24}) b.run(m);
+      CHECK(b.step_count == a.step_count);
+      CHECK(a.rebuilds > 10);
+      CHECK(a.partial_rebuilds > 0);
+      bool same = a.rebuilds == b.rebuilds && a.partial_rebuilds == b.partial_rebuilds &&
+                  a.dissipated == b.dissipated && a.time == b.time && a.box.le_offset == b.box.le_offset;
+      for (std::size_t i = 0; i < a.p.size(); ++i)
+        same = same && a.p.x[i] == b.p.x[i] && a.p.y[i] == b.p.y[i] && a.p.z[i] == b.p.z[i] &&
+               a.p.vx[i] == b.p.vx[i] && a.p.vz[i] == b.p.vz[i] && a.p.wy[i] == b.p.wy[i] &&
+               a.p.fx[i] == b.p.fx[i] && a.p.tz[i] == b.p.tz[i];
+      const ContactSet ca = a.contacts(), cb = b.contacts();
+      same = same && ca.size() == cb.size();
+      for (std::size_t c = 0; same && c < ca.size(); ++c) same = ca.fx[c] == cb.fx[c] && ca.overlap[c] == cb.overlap[c];
+      CHECK(same);
+      // A blow-up inside a run: the step and the grain of single steps. A non-finite velocity
+      // (found by the scan of the step's second kick), and an overlap beyond half the smaller
+      // radius (a grain shot at 200 m/s into the lattice, found by the pair loop steps later).
+      for (int kind = 0; kind < 2; ++kind) {
+        CAPTURE(kind);
+        System u = a, v = b;
+        const std::size_t g = 123;
+        if (kind == 0) u.p.vy[g] = v.p.vy[g] = std::nan("");
+        else u.p.vx[g] = v.p.vx[g] = 200, u.p.vy[g] = v.p.vy[g] = u.p.vz[g] = v.p.vz[g] = 0;
+        std::string mu_single, mu_run;
+        try {
+          for (int k = 0; k < 64; ++k) u.step();
+        } catch (const RuntimeFailure& e) {
+          mu_single = e.what();
+        }
+        try {
+          v.run(64);
+        } catch (const RuntimeFailure& e) {
+          mu_run = e.what();
+        }
+        CHECK(!mu_single.empty());
+        CHECK(mu_run == mu_single);
+      }
     }
   }
 

@@ -1,6 +1,7 @@
 #include "polyshear/dem/system.h"
 
 #include <algorithm>
+#include <array>
 #if defined(__SSE2__)
 #include <immintrin.h>
 #endif
@@ -795,7 +796,7 @@ void System::update_blocks(int nt) {
   xo_.assign(q, {0, 0});
   for (std::size_t e = 0; e < xin_.size(); ++e) xo_[static_cast<std::size_t>(xin_[e].q)].entry = static_cast<int>(e);
   imp_.assign(nb, {});
-  ghost_.resize(nb);
+  ghost_[0].resize(nb), ghost_[1].resize(nb);
   std::vector<int> slot(n, -1);
   for (std::size_t b = 0; b < nb; ++b) {
     auto& imp = imp_[b];
@@ -807,7 +808,7 @@ void System::update_blocks(int nt) {
     for (std::size_t c = xq_start_[b]; c < xq_start_[b + 1]; ++c) xo_[c].slot = take(xin_[static_cast<std::size_t>(xo_[c].entry)].m);
     for (std::size_t e = xin_start_[b]; e < xin_start_[b + 1]; ++e) xin_[e].slot = take(xin_[e].i);
     for (int g : imp) slot[static_cast<std::size_t>(g)] = -1;
-    ghost_[b].resize(imp.size());
+    ghost_[0][b].resize(imp.size()), ghost_[1][b].resize(imp.size());
   }
   // Who copies which ghost (fill_ghosts): every ghost by the block that owns its grain, grouped
   // by owner block (counting sort; within an owner in (block, slot) order).
@@ -895,7 +896,7 @@ void System::compute_forces(const Law& law) {
   const int nt = threads_for(n);
   update_blocks(nt);
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
-  if (nt > 1) fill_ghosts(0, 1);
+  if (nt > 1) fill_ghosts(0, 1, gh_cur_);
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
   for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b, HUGE_VAL);
   finish_pairs();
@@ -942,7 +943,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
   double* const CD = chunk_diss_.data();
   const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
-  const Ghost* const GH = ghost_[b].data();
+  const Ghost* const GH = ghost_[gh_cur_][b].data();
   const CrossOut* const XO = xo_.data();
   // The spring energy 0.5 kt |h|^2 a contact's tangential history holds (J). When the contact
   // opens the model drops the spring, so that energy is booked as dissipated (a released contact
@@ -1096,6 +1097,21 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       for (std::size_t c0b = 0; c0b < nc; c0b += kBatch) {
         const std::size_t nbt = std::min(nc - c0b, kBatch);
         Staged& B = st;
+        {
+          static const int pf_mode = getenv("PF_MODE") ? atoi(getenv("PF_MODE")) : 0;
+          if (pf_mode & 1)
+            for (std::size_t c = 0; c < nbt; ++c) {
+              const auto k = static_cast<std::size_t>(CA[c0b + c].k);
+              __builtin_prefetch(&PV[static_cast<std::size_t>(PJ[k])]);
+              __builtin_prefetch(&PV[static_cast<std::size_t>(CA[c0b + c].i)]);
+            }
+          if (pf_mode & 2)
+            for (std::size_t c = 0; c < nbt; ++c) {
+              const auto j = static_cast<std::size_t>(PJ[static_cast<std::size_t>(CA[c0b + c].k)]);
+              __builtin_prefetch(FX + j, 1), __builtin_prefetch(FY + j, 1), __builtin_prefetch(FZ + j, 1);
+              __builtin_prefetch(TX + j, 1), __builtin_prefetch(TY + j, 1), __builtin_prefetch(TZ + j, 1);
+            }
+        }
         for (std::size_t c = 0; c < nbt; ++c) {
           const auto k = static_cast<std::size_t>(CA[c0b + c].k);
           const auto i = static_cast<std::size_t>(CA[c0b + c].i);
@@ -1171,12 +1187,12 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   slots_[b].fail = my_fail;
 }
 
-void System::fill_ghosts(std::size_t t, std::size_t team) {
+void System::fill_ghosts(std::size_t t, std::size_t team, int buf) {
   // The ghosts whose grains the blocks of thread t own (gcopy_, by owner block; update_blocks).
   for (std::size_t ob = t; ob + 1 < gcopy_start_.size(); ob += team)
     for (std::size_t e = gcopy_start_[ob]; e < gcopy_start_[ob + 1]; ++e) {
       const GhostCopy& c = gcopy_[e];
-      Ghost& gh = ghost_[static_cast<std::size_t>(c.b)][static_cast<std::size_t>(c.s)];
+      Ghost& gh = ghost_[buf][static_cast<std::size_t>(c.b)][static_cast<std::size_t>(c.s)];
 #if defined(__SSE2__)
       // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
       // normal store would first fetch each of them back (one round trip per line).
@@ -1307,6 +1323,27 @@ void System::wall_forces(const Law& law, double vmax1) {
   for (const auto& w : walls) wall_work -= (w.fx * w.vx + w.fy * w.vy + w.fz * w.vz) * dt;
   timing.walls += seconds(t_pairs, Clock::now());
 }
+std::string System::grain_failure(std::size_t i) const {
+  const double s = p.x[i] + p.y[i] + p.z[i] + p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
+  if (!std::isfinite(s)) {
+    // Velocities are integrated first, so a non-finite velocity is the origin.
+    const char* q = !std::isfinite(p.vx[i] + p.vy[i] + p.vz[i])   ? "velocity"
+                    : !std::isfinite(p.wx[i] + p.wy[i] + p.wz[i]) ? "angular velocity"
+                                                                  : "position";
+    std::ostringstream m;
+    m << "step " << step_count << ": particle " << id(i) << ": " << q << " is not finite";
+    return m.str();
+  }
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    if (walls[w].side * (p.z[i] - walls[w].z_base) <= 0) {
+      std::ostringstream m;
+      m << "step " << step_count << ": particle " << id(i) << ": position z = " << p.z[i]
+        << " m has left the cell through wall " << w << " (base z = " << walls[w].z_base << " m)";
+      return m.str();
+    }
+  return {};
+}
+
 void System::check_state() const {
   const std::size_t n = p.size();
   // Fast parallel scan; the serial loop below (which names the first culprit) runs only on a failure.
@@ -1320,23 +1357,8 @@ void System::check_state() const {
   }
   if (!bad) return;
   for (std::size_t i = 0; i < n; ++i) {
-    const double s = p.x[i] + p.y[i] + p.z[i] + p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
-    if (!std::isfinite(s)) {
-      // Velocities are integrated first, so a non-finite velocity is the origin.
-      const char* q = !std::isfinite(p.vx[i] + p.vy[i] + p.vz[i])   ? "velocity"
-                      : !std::isfinite(p.wx[i] + p.wy[i] + p.wz[i]) ? "angular velocity"
-                                                                    : "position";
-      std::ostringstream m;
-      m << "step " << step_count << ": particle " << id(i) << ": " << q << " is not finite";
-      throw RuntimeFailure(m.str());
-    }
-    for (std::size_t w = 0; w < walls.size(); ++w)
-      if (walls[w].side * (p.z[i] - walls[w].z_base) <= 0) {
-        std::ostringstream m;
-        m << "step " << step_count << ": particle " << id(i) << ": position z = " << p.z[i]
-          << " m has left the cell through wall " << w << " (base z = " << walls[w].z_base << " m)";
-        throw RuntimeFailure(m.str());
-      }
+    const std::string m = grain_failure(i);
+    if (!m.empty()) throw RuntimeFailure(m);
   }
   if (!failure_.empty()) {
     throw RuntimeFailure("step " + std::to_string(step_count) + ": " + failure_);
@@ -1344,7 +1366,7 @@ void System::check_state() const {
 }
 
 template <class Law>
-void System::step_impl(const Law& law) {
+void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
   const auto t0 = Clock::now();
@@ -1367,16 +1389,31 @@ void System::step_impl(const Law& law) {
   // others; and without the affine frame, the streaming of a tall box, rate lz, would use up the
   // skin.) The drift also packs what the pair kernel reads: positions, radii and the predicted
   // velocities from the forces of this and the previous evaluation.
-  box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
-  if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
-  // The forces of the last evaluation become the previous ones: a swap instead of a copy (fox_
-  // now holds F(t), p.f F(t - dt); the drift reads both, the pair loop clears p.f and sums the
-  // new forces into it). Before the threads start, so no thread sees a half-done swap.
-  p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
+  //
+  // Fused steps (run(), without walls): drift_done means that the previous step's tail has made
+  // this step's half kick and drift (below, fuse_next: in the same pass over the grains as its
+  // second half kick, chunk by chunk); the box, the force buffers and the drift's results
+  // (next_slots_, the ghosts of buffer 1 - gh_cur_) were set at its end.
+  if (!drift_done) {
+    box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
+    if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
+    // The forces of the last evaluation become the previous ones: a swap instead of a copy (fox_
+    // now holds F(t), p.f F(t - dt); the drift reads both, the pair loop clears p.f and sums the
+    // new forces into it). Before the threads start, so no thread sees a half-done swap.
+    p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
+  }
+  // The box of the next step's drift when this step makes it (fuse_next; the pair loop of this
+  // step reads `box`; made again after a rebuild, which resets the strain and the travel).
+  Box next_box = box;
+  if (fuse_next) next_box.advance_le(dt);
   pack_.resize(n), vel_.resize(n);
   chunk_diss_.resize((n + kChunk - 1) / kChunk);  // every entry is written by the pair loop
   const int nt = threads_for(n);
   update_blocks(nt);
+  if (fuse_next) {
+    next_drift_.assign(static_cast<std::size_t>(std::max(nt, 1)), NextDrift{});
+    fused_fail_.assign(static_cast<std::size_t>(std::max(nt, 1)), {});
+  }
   Clock::time_point t1, t2, t3;
   bool rebuild = false;
   double reach_extra = HUGE_VAL;  // (set after the drift)
@@ -1388,7 +1425,104 @@ void System::step_impl(const Law& law) {
     if (tm) tm->barrier();
   };
   auto run = [tm](const std::function<void(std::size_t)>& job) { run_on(tm, job); };
-  // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team.
+  // The first half kick and the drift of the grains [c0, c1) (one chunk of kChunk at most), in
+  // the box bx, with the forces F(t) ft and F(t - dt) fo, their list check and speeds into a.
+  struct DriftAcc {
+    Top2 top;               // the two largest squared displacements
+    double vm = 0, qm = 0;  // the largest |v|_1 and |v_dashpot|_1
+    int pos_bad = 0;        // a non-finite position (see the wrap below)
+  };
+  using Forces = std::array<const std::vector<double>*, 3>;
+  auto drift_chunk = [&](const Box& bx, const Forces& ft, const Forces& fo, std::size_t c0, std::size_t c1, DriftAcc& a) {
+    const double lx = bx.lx, ly = bx.ly, lz = bx.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
+    const bool pz = bx.periodic_z;
+    const double strain = bx.le_strain;  // (the affine frame of the displacements)
+    double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
+    const double* const YR = y_ref_.data();
+    double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
+    double* const VX = p.vx.data();
+    const double *const VY = p.vy.data(), *const VZ = p.vz.data();
+    const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
+    PackedVelocity* const PV = vel_.data();
+    const double step = dt;
+    PackedGrain* const PK = pack_.data();
+    const double *const FX = ft[0]->data(), *const FY = ft[1]->data(), *const FZ = ft[2]->data();  // F(t)
+    const double *const OX = fo[0]->data(), *const OY = fo[1]->data(), *const OZ = fo[2]->data();  // F(t - dt)
+    const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
+    // In chunks of kChunk grains, so that the drift reads what the kick has just written. Five
+    // passes per chunk, each grain's operations those of one pass in grain order (the same
+    // bits): (1) the new positions, element-wise (vectorised), flagging a chunk in which a grain
+    // leaves the wrap's fast path; (2) only then, the wrap of every grain of the chunk (for a
+    // grain inside the box it changes nothing, as Box::wrap1's fast path); (3) the displacements
+    // since the list references and the predicted velocities, element-wise; (4) the packed
+    // records, grain by grain; (5) the two largest displacements and the largest speed, in
+    // grain order.
+    const double wlx = 0.999999 * lx, wly = 0.999999 * ly;
+    const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
+    const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
+    const double lzp = pz ? lz : 0.0;  // (0: z not periodic)
+    alignas(64) double D2[kChunk], V1[kChunk], Q1[kChunk], QX[kChunk], QY[kChunk], QZ[kChunk];
+    half_kick(p, h, c0, c1, *ft[0], *ft[1], *ft[2]);
+    int out = 0;
+#pragma omp simd reduction(| : out)
+    for (std::size_t i = c0; i < c1; ++i) {
+      const double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
+      PX[i] = x, PY[i] = y, PZ[i] = z;
+      out |= ((x >= 0) & (x < wlx) & (y >= 0) & (y < wly) & (z >= zmin) & (z < wlz)) ? 0 : 1;
+    }
+    if (out) {
+      for (std::size_t i = c0; i < c1; ++i) {
+        double x = PX[i], y = PY[i], z = PZ[i];
+        // (A non-finite position always lands here: it fails the box test above when z is
+        // periodic; the scan after the kick then needs only the velocities.)
+        a.pos_bad |= std::isfinite(x + y + z) ? 0 : 1;
+        if (bx.lees_edwards) {
+          // Crossing z: re-enters shifted by the image offset with vx changed by the image
+          // velocity; its list reference moves with it, by the offset of the last full
+          // build's images (le_offset - strain lz) in x and by lz in z, so that the
+          // displacement relative to the affine flow, x - XR - strain ZR, is unchanged.
+          const int k = bx.wrap_le(x, y, z);
+          if (k != 0) {
+            VX[i] -= k * bx.le_velocity;
+            double xr = XR[i] - k * (bx.le_offset - strain * lz);
+            Box::wrap1(xr, lx);
+            XR[i] = xr, ZR[i] -= k * lz;
+          }
+        } else {
+          bx.wrap(x, y, z);
+        }
+        PX[i] = x, PY[i] = y, PZ[i] = z;
+      }
+    }
+#pragma omp simd
+    for (std::size_t i = c0; i < c1; ++i) {
+      const double x = PX[i], y = PY[i], z = PZ[i];
+      // (x - XR lies in (-lx, lx); with |strain ZR| > lx / 2, possible only in a box much
+      // taller than wide, near_image_select may leave |dx| >= lx / 2: a rebuild, never a miss.)
+      const double ex = x - XR[i] - strain * ZR[i], ey = y - YR[i], ez = z - ZR[i];
+      const double dx = near_image_select(ex, lx, hx), dy = near_image_select(ey, ly, hy);
+      const double dz = near_image_select(ez, lzp, hz);
+      D2[i - c0] = dx * dx + dy * dy + dz * dz;
+      const double im = 0.5 * step * IM[i];
+      QX[i - c0] = dashpot_velocity(VX[i], im, FX[i], OX[i]);
+      QY[i - c0] = dashpot_velocity(VY[i], im, FY[i], OY[i]);
+      QZ[i - c0] = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
+      V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
+      Q1[i - c0] = std::abs(QX[i - c0]) + std::abs(QY[i - c0]) + std::abs(QZ[i - c0]);
+    }
+    // The packed records, one grain at a time (whole records, sequential stores: an
+    // element-wise loop would scatter every field).
+    for (std::size_t i = c0; i < c1; ++i) {
+      PackedGrain& q = PK[i];
+      q.x = PX[i], q.y = PY[i], q.z = PZ[i], q.r = RA[i];
+      q.vx = QX[i - c0], q.vy = QY[i - c0], q.vz = QZ[i - c0];
+      PackedVelocity& u = PV[i];
+      u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
+    }
+    for (std::size_t i = 0; i < c1 - c0; ++i) a.top.add(D2[i]), a.vm = std::max(a.vm, V1[i]), a.qm = std::max(a.qm, Q1[i]);
+  };
+  // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team; with
+  // fuse_next, chunk by chunk after the scan, the next step's first half kick and drift.
   auto tail = [&](std::size_t t, std::size_t team, double reach_extra) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
     // Busy time for the block balance (update_blocks). With walls it includes the waits at the
@@ -1415,24 +1549,47 @@ void System::step_impl(const Law& law) {
     // and only the velocities are left to scan; otherwise the positions too, against the walls.
     const bool velocities_only = walls.empty() && (box.periodic_z || box.lees_edwards);
     int my_bad = velocities_only ? slots_[t].bad_pos : 0;
+    // fuse_next: the next step's first half kick and drift of every chunk, right after its scan
+    // (the state of this step is then gone for the chunk: a chunk that fails the scan gets its
+    // culprit named first, and the drift stops there; fused_fail_).
+    DriftAcc na;
+    const bool fuse_here = fuse_next && my_bad == 0;  // (a non-finite position: no drift at all)
+    bool fusing = fuse_here;
     for (std::size_t b = t; b < nb2; b += team) {
       if (t == 0 && b == 0 && walls.empty()) t3 = Clock::now();
       // In chunks of kChunk grains, so that the scan reads what the kick has just written.
       for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
         const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
         half_kick(p, h, c0, c1, p.fx, p.fy, p.fz);
+        int chunk_bad = 0;
         if (velocities_only) {
           for (std::size_t i = c0; i < c1; ++i) {
             const double sum = VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
-            my_bad |= std::isfinite(sum) ? 0 : 1;
+            chunk_bad |= std::isfinite(sum) ? 0 : 1;
           }
         } else {
           for (std::size_t i = c0; i < c1; ++i) {
             const double sum = PX[i] + PY[i] + PZ[i] + VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
-            my_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
+            chunk_bad |= (std::isfinite(sum) ? 0 : 1) | (PZ[i] <= zlo ? 1 : 0) | (PZ[i] >= zhi ? 1 : 0);
           }
         }
+        my_bad |= chunk_bad;
+        if (fusing && chunk_bad) {
+          for (std::size_t i = c0; i < c1 && fused_fail_[t].second.empty(); ++i)
+            fused_fail_[t] = {i, grain_failure(i)};
+          fusing = false;
+        }
+        if (fusing) drift_chunk(next_box, {&p.fx, &p.fy, &p.fz}, {&fox_, &foy_, &foz_}, c0, c1, na);
       }
+    }
+    if (fusing) {
+      next_drift_[t] = {na.top.a, na.top.b, na.vm, na.qm, na.pos_bad};
+      if (team > 1) fill_ghosts(t, team, 1 - gh_cur_);
+    } else if (fuse_next && !fuse_here) {
+      // (nothing drifted: this step's state of every own grain is there to be scanned)
+      for (std::size_t b = t; b < nb2 && fused_fail_[t].second.empty(); b += team)
+        for (std::size_t i = blk_[b]; i < blk_[b + 1] && fused_fail_[t].second.empty(); ++i)
+          if (std::string m = grain_failure(i); !m.empty()) fused_fail_[t] = {i, m};
     }
     slots_[t].bad = my_bad;
     if (team > 1) slots_[t].busy += seconds(tb, Clock::now());
@@ -1440,105 +1597,16 @@ void System::step_impl(const Law& law) {
   run([&](std::size_t t) {
     const std::size_t team = tm ? tm->size() : 1;
     const std::size_t nb = blk_.size() - 1;
-    {
-      const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
-      const bool pz = box.periodic_z;
-      const double strain = box.le_strain;  // (the affine frame of the displacements)
-      double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
-      const double* const YR = y_ref_.data();
-      double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
-      double* const VX = p.vx.data();
-      const double *const VY = p.vy.data(), *const VZ = p.vz.data();
-      const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
-      PackedVelocity* const PV = vel_.data();
-      const Box bx = box;
-      const double step = dt;
-      PackedGrain* const PK = pack_.data();
-      const double *const FX = fox_.data(), *const FY = foy_.data(), *const FZ = foz_.data();  // F(t)
-      const double *const OX = p.fx.data(), *const OY = p.fy.data(), *const OZ = p.fz.data();  // F(t - dt)
-      const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
-      Top2 top;  // the two largest squared displacements
-      double vm = 0, qm = 0;  // the largest |v|_1 and |v_dashpot|_1
-      int pos_bad = 0;  // a non-finite position (see the wrap below)
-      // In chunks of kChunk grains, so that the drift reads what the kick has just written. Five
-      // passes per chunk, each grain's operations those of one pass in grain order (the same
-      // bits): (1) the new positions, element-wise (vectorised), flagging a chunk in which a grain
-      // leaves the wrap's fast path; (2) only then, the wrap of every grain of the chunk (for a
-      // grain inside the box it changes nothing, as Box::wrap1's fast path); (3) the displacements
-      // since the list references and the predicted velocities, element-wise; (4) the packed
-      // records, grain by grain; (5) the two largest displacements and the largest speed, in
-      // grain order.
-      const double wlx = 0.999999 * lx, wly = 0.999999 * ly;
-      const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
-      const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
-      const double lzp = pz ? lz : 0.0;  // (0: z not periodic)
-      alignas(64) double D2[kChunk], V1[kChunk], Q1[kChunk], QX[kChunk], QY[kChunk], QZ[kChunk];
+    if (!drift_done) {
+      DriftAcc a;
       for (std::size_t b = t; b < nb; b += team)
-        for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
-        const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
-        half_kick(p, h, c0, c1, fox_, foy_, foz_);
-        int out = 0;
-#pragma omp simd reduction(| : out)
-        for (std::size_t i = c0; i < c1; ++i) {
-          const double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
-          PX[i] = x, PY[i] = y, PZ[i] = z;
-          out |= ((x >= 0) & (x < wlx) & (y >= 0) & (y < wly) & (z >= zmin) & (z < wlz)) ? 0 : 1;
-        }
-        if (out) {
-          for (std::size_t i = c0; i < c1; ++i) {
-            double x = PX[i], y = PY[i], z = PZ[i];
-            // (A non-finite position always lands here: it fails the box test above when z is
-            // periodic; the scan after the kick then needs only the velocities.)
-            pos_bad |= std::isfinite(x + y + z) ? 0 : 1;
-            if (bx.lees_edwards) {
-              // Crossing z: re-enters shifted by the image offset with vx changed by the image
-              // velocity; its list reference moves with it, by the offset of the last full
-              // build's images (le_offset - strain lz) in x and by lz in z, so that the
-              // displacement relative to the affine flow, x - XR - strain ZR, is unchanged.
-              const int k = bx.wrap_le(x, y, z);
-              if (k != 0) {
-                VX[i] -= k * bx.le_velocity;
-                double xr = XR[i] - k * (bx.le_offset - strain * lz);
-                Box::wrap1(xr, lx);
-                XR[i] = xr, ZR[i] -= k * lz;
-              }
-            } else {
-              bx.wrap(x, y, z);
-            }
-            PX[i] = x, PY[i] = y, PZ[i] = z;
-          }
-        }
-#pragma omp simd
-        for (std::size_t i = c0; i < c1; ++i) {
-          const double x = PX[i], y = PY[i], z = PZ[i];
-          // (x - XR lies in (-lx, lx); with |strain ZR| > lx / 2, possible only in a box much
-          // taller than wide, near_image_select may leave |dx| >= lx / 2: a rebuild, never a miss.)
-          const double ex = x - XR[i] - strain * ZR[i], ey = y - YR[i], ez = z - ZR[i];
-          const double dx = near_image_select(ex, lx, hx), dy = near_image_select(ey, ly, hy);
-          const double dz = near_image_select(ez, lzp, hz);
-          D2[i - c0] = dx * dx + dy * dy + dz * dz;
-          const double im = 0.5 * step * IM[i];
-          QX[i - c0] = dashpot_velocity(VX[i], im, FX[i], OX[i]);
-          QY[i - c0] = dashpot_velocity(VY[i], im, FY[i], OY[i]);
-          QZ[i - c0] = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
-          V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
-          Q1[i - c0] = std::abs(QX[i - c0]) + std::abs(QY[i - c0]) + std::abs(QZ[i - c0]);
-        }
-        // The packed records, one grain at a time (whole records, sequential stores: an
-        // element-wise loop would scatter every field).
-        for (std::size_t i = c0; i < c1; ++i) {
-          PackedGrain& q = PK[i];
-          q.x = PX[i], q.y = PY[i], q.z = PZ[i], q.r = RA[i];
-          q.vx = QX[i - c0], q.vy = QY[i - c0], q.vz = QZ[i - c0];
-          PackedVelocity& u = PV[i];
-          u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
-        }
-        for (std::size_t i = 0; i < c1 - c0; ++i) top.add(D2[i]), vm = std::max(vm, V1[i]), qm = std::max(qm, Q1[i]);
-      }
-      slots_[t].top_a = top.a, slots_[t].top_b = top.b, slots_[t].vm = vm, slots_[t].qm = qm, slots_[t].bad_pos = pos_bad;
-      if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
+        for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk)
+          drift_chunk(box, {&fox_, &foy_, &foz_}, {&p.fx, &p.fy, &p.fz}, c0, std::min(c0 + kChunk, blk_[b + 1]), a);
+      ThreadSlot& sl = slots_[t];
+      sl.top_a = a.top.a, sl.top_b = a.top.b, sl.vm = a.vm, sl.qm = a.qm, sl.bad_pos = a.pos_bad;
+      if (team > 1) fill_ghosts(t, team, gh_cur_);  // (again after a rebuild)
+      sync();
     }
-    sync();
     // The list check, by every thread from the same slots in the same order (the same decision),
     // so that no second barrier is needed: the master's serial part below writes nothing the other
     // threads read before the next barrier (with walls: the one before the wall loop).
@@ -1586,11 +1654,12 @@ void System::step_impl(const Law& law) {
     rebuild_if_needed(false, true);
     update_blocks(nt);
     chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
+    if (fuse_next) next_box = box, next_box.advance_le(dt);
     t2 = Clock::now();
     run([&](std::size_t t) {
       const std::size_t team = tm ? tm->size() : 1;
       if (team > 1) {
-        fill_ghosts(t, team);
+        fill_ghosts(t, team, gh_cur_);
         sync();
       }
       tail(t, team, reach_extra);
@@ -1602,14 +1671,46 @@ void System::step_impl(const Law& law) {
   }
   for (const ThreadSlot& s : slots_) bad |= s.bad;
   if (!failure_.empty()) bad = 1;
+  if (bad && fuse_next) {
+    // The culprits of the scan (named before their chunks drifted on), the first grain first,
+    // then the pair loop's failure: check_state's messages, which it cannot find any more.
+    const std::pair<std::size_t, std::string>* first = nullptr;
+    for (const auto& f : fused_fail_)
+      if (!f.second.empty() && (first == nullptr || f.first < first->first)) first = &f;
+    if (first != nullptr) throw RuntimeFailure(first->second);
+    if (!failure_.empty()) throw RuntimeFailure("step " + std::to_string(step_count) + ": " + failure_);
+  }
   if (bad) check_state();
+  if (fuse_next) {
+    // The next step's drift is made: its box, its force buffers (F(t) in fox_, p.f to be cleared
+    // by its pair loop), its list check's inputs and its ghosts.
+    box = next_box;
+    p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
+    for (std::size_t t = 0; t < next_drift_.size() && t < slots_.size(); ++t) {
+      const NextDrift& d = next_drift_[t];
+      slots_[t].top_a = d.top_a, slots_[t].top_b = d.top_b, slots_[t].vm = d.vm, slots_[t].qm = d.qm;
+      slots_[t].bad_pos = d.bad_pos;
+    }
+    gh_cur_ = 1 - gh_cur_;
+  }
   timing.integrate += seconds(t0, t1) + seconds(t3, Clock::now());
   timing.neighbor += seconds(t1, t2);
 }
 
 void System::step() {
-  if (frictional()) step_impl(FrictionalLaw(params));
-  else step_impl(FrictionlessLaw(params));
+  if (frictional()) step_impl(FrictionalLaw(params), false, false);
+  else step_impl(FrictionlessLaw(params), false, false);
+}
+
+template <class Law>
+void System::run_impl(const Law& law, std::int64_t k) {
+  const bool fuse = walls.empty();
+  for (std::int64_t s = 0; s < k; ++s) step_impl(law, fuse && s > 0, fuse && s + 1 < k);
+}
+
+void System::run(std::int64_t k) {
+  if (frictional()) run_impl(FrictionalLaw(params), k);
+  else run_impl(FrictionlessLaw(params), k);
 }
 
 ContactSet System::contacts() const {

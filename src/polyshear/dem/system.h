@@ -144,6 +144,11 @@ class System {
   /// One velocity-Verlet step (translation and rotation). Throws RuntimeFailure on a blow-up,
   /// naming the step, the particle and the quantity.
   void step();
+  /// k >= 1 steps: the trajectory of k calls of step(), bit for bit (and the same failures).
+  /// Without walls, each step's second half kick and the next step's first half kick and drift
+  /// are one pass over the grains, chunk by chunk, and two threads meet once per step instead of
+  /// twice (twelfth session, docs/performance.md). The state is that of a step only on return.
+  void run(std::int64_t k);
 
   /// Active contacts of the current state (pairs in list order, then wall contacts).
   ContactSet contacts() const;
@@ -178,13 +183,20 @@ class System {
   void pair_block(const Law& law, std::size_t b, double reach_extra);
   /// After every block's pair_block: the overlap failure, the dissipation sum, the cross history.
   void finish_pairs();
-  /// Copies the grains of thread t's blocks into the other blocks' ghosts (team threads).
-  void fill_ghosts(std::size_t t, std::size_t team);
+  /// Copies the grains of thread t's blocks into the other blocks' ghosts of buffer buf (team
+  /// threads).
+  void fill_ghosts(std::size_t t, std::size_t team, int buf);
   /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
   template <class Law>
   void wall_forces(const Law& law, double vmax1);
+  /// One step; drift_done: its first half kick and drift were made by the previous step
+  /// (fuse_next there); fuse_next: make the next step's in this step's pass of the second kick.
   template <class Law>
-  void step_impl(const Law& law);
+  void step_impl(const Law& law, bool drift_done, bool fuse_next);
+  template <class Law>
+  void run_impl(const Law& law, std::int64_t k);
+  /// The blow-up message of grain slot i (check_state's), empty when it is fine.
+  std::string grain_failure(std::size_t i) const;
   /// Rebuilds the Verlet list when force or moved (the list is no longer valid: computed by the
   /// caller, see step_impl).
   void rebuild_if_needed(bool force, bool moved = false);
@@ -275,7 +287,18 @@ class System {
   std::vector<CrossIn> xin_;
   std::vector<CrossOut> xo_;               // per cross pair q
   std::vector<std::vector<int>> imp_;      // per block: its ghosts' grains (slot order)
-  std::vector<std::vector<Ghost>> ghost_;  // per block: its ghosts
+  // Per block: its ghosts, in two buffers: the pair loop reads gh_cur_, a fused step's tail
+  // fills the other for the next step (another thread may still read this step's).
+  std::vector<std::vector<Ghost>> ghost_[2];
+  int gh_cur_ = 0;
+  // A fused step's tail (step_impl, fuse_next): the next step's drift results per thread, and
+  // the first culprit of a failed scan per thread (grain slot, message).
+  struct NextDrift {
+    double top_a = 0, top_b = 0, vm = 0, qm = 0;
+    int bad_pos = 0;
+  };
+  std::vector<NextDrift> next_drift_;
+  std::vector<std::pair<std::size_t, std::string>> fused_fail_;
   struct GhostCopy {
     int b, s, i;  // block, its ghost slot, the grain
   };

@@ -388,8 +388,16 @@ bool LeBox::run(const RunHooks& hooks) {
       }
       continue;
     }
-    sys_.step();
-    ++shear_steps_;
+    // The steps up to the next event (barostat, output row, progress line, end) in one run(),
+    // which fuses each step's second half kick with the next one's drift (the same bits as
+    // single steps; the stop and checkpoint hooks are then asked every run, at most 64 steps).
+    std::int64_t m = std::min<std::int64_t>({64, total_shear_steps_ - shear_steps_,
+                                             steps_per_output_ - shear_steps_ % steps_per_output_,
+                                             4096 - shear_steps_ % 4096});
+    if (!std::isnan(cfg_.pressure)) m = std::min<std::int64_t>(m, 10 - shear_steps_ % 10);
+    m = std::max<std::int64_t>(m, 1);
+    sys_.run(m);
+    shear_steps_ += m;
     if (!std::isnan(cfg_.pressure) && shear_steps_ % 10 == 0) control_pressure();
     if (shear_steps_ % steps_per_output_ == 0 || shear_steps_ == total_shear_steps_) {
       const auto tm0 = std::chrono::steady_clock::now();
