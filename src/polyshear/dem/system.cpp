@@ -539,7 +539,25 @@ bool System::partial_rebuild() {
     while (u < na && static_cast<std::size_t>(add[u].first) < i) ++u;
     pairs_.start[i] += static_cast<int>(u);
   }
-  blk_threads_ = -1;
+  // The pair loop's blocks stay valid when no new pair crosses a block boundary (the usual case
+  // with one new pair: ~7 % of the pairs cross at 20000 grains on two threads): the row of every
+  // pair and the cross pairs' pair indices move with the insertions, the rest is unchanged
+  // (update_blocks remakes every structure: 0.6 ms at 20000 grains; twelfth session).
+  bool keep = blk_threads_ > 0 && blk_.size() >= 2 && pair_i_.size() == np;
+  for (std::size_t u = 0; keep && u < na; ++u) {
+    const auto a = static_cast<std::size_t>(add[u].first);
+    const auto ob = static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), a) - blk_.begin()) - 1;
+    keep = static_cast<std::size_t>(add[u].second) < blk_[ob + 1];
+  }
+  if (keep) {
+    make_room(pair_i_, 1), shift(pair_i_, 1);
+    for (std::size_t u = 0; u < na; ++u) pair_i_[at[u] + u] = add[u].first;
+    for (CrossIn& x : xin_)
+      x.k += static_cast<int>(std::upper_bound(at.begin(), at.end(), static_cast<std::size_t>(x.k)) - at.begin());
+    for (auto& c : cand_) c.resize(c.size() + na);
+  } else {
+    blk_threads_ = -1;
+  }
   return true;
 }
 
@@ -726,7 +744,9 @@ void System::update_blocks(int nt) {
   // barrier is not balanced: the wall time of the two phases is max(drift) + max(tail), and a
   // grain moved between blocks shifts less drift (~7 ns) than tail (~25 ns), so the tail's
   // balance gives the shorter step (twelfth session: 2 threads at 20000 grains, 25.9-26.2 ->
-  // 25.0-25.3 ns per particle-step against a balance of the whole step).
+  // 25.0-25.3 ns per particle-step against a balance of the whole step). In fused steps (run())
+  // the tail holds the next step's drift too, and the measured busy times (below) balance it.
+  // (A model weight of 0.4-0.9 for fused steps was within 2 % of 0.15.)
   // X[m]: pairs crossing the chunk boundary m kChunk (i < m kChunk <= j).
   const std::size_t nc = (n + kChunk - 1) / kChunk;
   std::vector<double> X(nc + 2, 0.0);

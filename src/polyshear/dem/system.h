@@ -277,7 +277,7 @@ class System {
     std::size_t fail = 0;         // first pair with a too large overlap (np: none)
     int bad = 0;                  // a non-finite state or a grain through a wall
     int bad_pos = 0;              // the drift: a non-finite position
-    double busy = 0;              // seconds of work after the mid-step barrier (pair forces, second kick) since update_blocks
+    double busy = 0;              // seconds since update_blocks after the mid-step barrier (pairs, kick)
   };
   std::vector<std::size_t> blk_;
   // Threads: every block's share of the modelled cost (update_blocks), corrected at every rebuild
