@@ -44,8 +44,9 @@ namespace {
 /// KiB: every free at the top of the heap (the buffers a rebuild releases or outgrows) gave the
 /// pages back to the kernel, and the next rebuild faulted them in again, ~7 us per page on this
 /// VM (twelfth session: 1.3-1.9 ms for one 800 KB per-pair array at 20000 grains). A threshold of
-/// 1 GiB keeps freed memory in the heap for the next allocation; the peak resident size, which
-/// the rebuilds reach anyway, does not change (27.0 against 27.3 MiB at 20000 grains).
+/// 1 GiB keeps freed memory in the heap for the next allocation. The peak resident size, which
+/// the rebuilds reach anyway, barely changes at 20000 grains (27.0 against 27.3 MiB) and rises by
+/// ~0.7 MiB at 5000 (0.14 KiB per grain: freed blocks too small for a later one stay resident).
 [[maybe_unused]] const bool kHeapKept = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
 #endif
 using Clock = std::chrono::steady_clock;
