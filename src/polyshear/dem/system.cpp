@@ -1118,21 +1118,6 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       for (std::size_t c0b = 0; c0b < nc; c0b += kBatch) {
         const std::size_t nbt = std::min(nc - c0b, kBatch);
         Staged& B = st;
-        {
-          static const int pf_mode = getenv("PF_MODE") ? atoi(getenv("PF_MODE")) : 0;
-          if (pf_mode & 1)
-            for (std::size_t c = 0; c < nbt; ++c) {
-              const auto k = static_cast<std::size_t>(CA[c0b + c].k);
-              __builtin_prefetch(&PV[static_cast<std::size_t>(PJ[k])]);
-              __builtin_prefetch(&PV[static_cast<std::size_t>(CA[c0b + c].i)]);
-            }
-          if (pf_mode & 2)
-            for (std::size_t c = 0; c < nbt; ++c) {
-              const auto j = static_cast<std::size_t>(PJ[static_cast<std::size_t>(CA[c0b + c].k)]);
-              __builtin_prefetch(FX + j, 1), __builtin_prefetch(FY + j, 1), __builtin_prefetch(FZ + j, 1);
-              __builtin_prefetch(TX + j, 1), __builtin_prefetch(TY + j, 1), __builtin_prefetch(TZ + j, 1);
-            }
-        }
         for (std::size_t c = 0; c < nbt; ++c) {
           const auto k = static_cast<std::size_t>(CA[c0b + c].k);
           const auto i = static_cast<std::size_t>(CA[c0b + c].i);
