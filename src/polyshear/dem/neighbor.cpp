@@ -35,6 +35,24 @@ inline int cell_coord(double v, double w, int n) {
   return std::clamp(c, 0, n - 1);
 }
 
+/// job(t, team) on every thread t of `threads`: those of `run` when given (it runs `threads` of
+/// them), otherwise OpenMP's (team: the number it started).
+template <class Job>
+void on_threads(int threads, const TeamRun* run, Job&& job) {
+  if (run != nullptr && threads > 1) {
+    (*run)([&](std::size_t t) { job(t, static_cast<std::size_t>(threads)); });
+    return;
+  }
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+#ifdef POLYSHEAR_HAVE_OPENMP
+    job(static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
+#else
+    job(0, 1);
+#endif
+  }
+}
+
 /// The CSR list of the pairs found (in any order, over any number of vectors): counting sort by
 /// row, then every row sorted by j, so the result does not depend on the search order.
 void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>>>& found, PairList& out, int threads,
@@ -52,15 +70,9 @@ void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>
     for (const auto& pr : pairs) out.j[static_cast<std::size_t>(fill[static_cast<std::size_t>(pr.first)]++)] = pr.second;
   int* const J = out.j.data();
   const int* const S = out.start.data();
-  if (run != nullptr && threads > 1) {
-    const auto nt = static_cast<std::size_t>(threads);
-    (*run)([&](std::size_t t) {
-      for (std::size_t i = n * t / nt; i < n * (t + 1) / nt; ++i) std::sort(J + S[i], J + S[i + 1]);
-    });
-    return;
-  }
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
-  for (std::size_t i = 0; i < n; ++i) std::sort(J + S[i], J + S[i + 1]);
+  on_threads(threads, run, [&](std::size_t t, std::size_t team) {
+    for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) std::sort(J + S[i], J + S[i + 1]);
+  });
 }
 
 void finish_csr(std::size_t n, std::vector<std::pair<int, int>>& pairs, PairList& out) {
@@ -361,18 +373,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   }
   pairs.insert(pairs.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(nb));
   };
-  if (run != nullptr && nt > 1) {
-    (*run)([&](std::size_t t) { search(t, static_cast<std::size_t>(nt)); });
-  } else {
-#pragma omp parallel num_threads(nt) if (nt > 1)
-    {
-#ifdef POLYSHEAR_HAVE_OPENMP
-      search(static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
-#else
-      search(0, 1);
-#endif
-    }
-  }
+  on_threads(nt, run, search);
   finish_csr(n, found, out, nt, run);
 }
 

@@ -255,6 +255,18 @@ struct PairEval {
 struct Staged : ContactBatch {
   alignas(64) double rj[kContactBatch];
   alignas(64) int entry[kContactBatch];
+  /// Lane l after the geometry stage o, ck (pair_geometry): its kind, a dashpot share's force and
+  /// dissipation, a contact's kinematics and tangential history h (h: laws with history). (Inlined
+  /// by force: as a plain call the one-thread step was 1.5-3 % slower.)
+  [[gnu::always_inline]] void stage(std::size_t l, const PairEval& o, const ContactKinematics& ck, const double* h) {
+    kind[l] = o.kind;
+    if (o.kind == 1) {
+      fx[l] = o.fx, fy[l] = o.fy, fz[l] = o.fz, diss[l] = o.diss;
+    } else if (o.kind == 2) {
+      set(l, ck);
+      if (h != nullptr) hx[l] = h[0], hy[l] = h[1], hz[l] = h[2];
+    }
+  }
 };
 /// Pairs per batch of the staged pair loop (~22 kB of records, in L1; 128 was 1-3 % faster than
 /// 64 at 20000 grains in 8 of 10 interleaved rounds, 256 no better).
@@ -359,19 +371,22 @@ inline double axis_gap(double p, double lo, double hi, double L, bool periodic) 
 }
 }  // namespace
 
+void System::grow_search_box(std::size_t i) {
+  double* const B = &search_box_[7 * (i / kSearchChunk)];
+  B[0] = std::min(B[0], x_ref_[i]), B[1] = std::max(B[1], x_ref_[i]);
+  B[2] = std::min(B[2], y_ref_[i]), B[3] = std::max(B[3], y_ref_[i]);
+  B[4] = std::min(B[4], z_ref_[i]), B[5] = std::max(B[5], z_ref_[i]);
+  B[6] = std::max(B[6], p.radius[i]);
+}
+
 void System::refresh_search_boxes() {
   const std::size_t n = p.size(), nc = (n + kSearchChunk - 1) / kSearchChunk;
   search_box_.assign(7 * nc, 0.0);
   for (std::size_t c = 0; c < nc; ++c) {
-    double* B = &search_box_[7 * c];
+    double* const B = &search_box_[7 * c];
     B[0] = B[2] = B[4] = HUGE_VAL, B[1] = B[3] = B[5] = -HUGE_VAL;
-    for (std::size_t i = c * kSearchChunk; i < std::min(n, (c + 1) * kSearchChunk); ++i) {
-      B[0] = std::min(B[0], x_ref_[i]), B[1] = std::max(B[1], x_ref_[i]);
-      B[2] = std::min(B[2], y_ref_[i]), B[3] = std::max(B[3], y_ref_[i]);
-      B[4] = std::min(B[4], z_ref_[i]), B[5] = std::max(B[5], z_ref_[i]);
-      B[6] = std::max(B[6], p.radius[i]);
-    }
   }
+  for (std::size_t i = 0; i < n; ++i) grow_search_box(i);
 }
 
 bool System::partial_rebuild() {
@@ -418,10 +433,7 @@ bool System::partial_rebuild() {
     double xr = p.x[i] - strain * p.z[i];
     Box::wrap1(xr, lx);
     x_ref_[i] = xr, y_ref_[i] = p.y[i], z_ref_[i] = p.z[i];
-    double* B = &search_box_[7 * (i / kSearchChunk)];  // (boxes only grow until the full build)
-    B[0] = std::min(B[0], xr), B[1] = std::max(B[1], xr);
-    B[2] = std::min(B[2], p.y[i]), B[3] = std::max(B[3], p.y[i]);
-    B[4] = std::min(B[4], p.z[i]), B[5] = std::max(B[5], p.z[i]);
+    grow_search_box(i);  // (boxes only grow until the full build)
   }
   Box built = box;  // the images of the last full build
   if (built.lees_edwards) {
@@ -1005,16 +1017,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       ContactKinematics ck;
       PairEval o;
       pair_geometry(g, gi.g, PK[m], gi.v, PV[m], x.cn, ck, o);
-      st.kind[c] = o.kind;
-      if (o.kind == 1) {
-        st.fx[c] = o.fx, st.fy[c] = o.fy, st.fz[c] = o.fz;
-      } else if (o.kind == 2) {
-        st.set(c, ck);
-        if constexpr (Law::kHistory) {
-          const std::size_t e = e0 + c;
-          st.hx[c] = XR[3 * e], st.hy[c] = XR[3 * e + 1], st.hz[c] = XR[3 * e + 2];
-        }
-      }
+      st.stage(c, o, ck, Law::kHistory ? XR + 3 * (e0 + c) : nullptr);
     }
     law.evaluate_batch(st, nbt, g.dt);
     for (std::size_t c = 0; c < nbt; ++c) {
@@ -1131,13 +1134,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
           ContactKinematics ck;
           PairEval o;
           pair_geometry(g, PK[i], pj, PV[i], cross ? gj->v : PV[j], CN[k], ck, o);
-          B.kind[c] = o.kind;
-          if (o.kind == 1) {
-            B.fx[c] = o.fx, B.fy[c] = o.fy, B.fz[c] = o.fz, B.diss[c] = o.diss;
-          } else if (o.kind == 2) {
-            B.set(c, ck);
-            if constexpr (Law::kHistory) B.hx[c] = HI[3 * k], B.hy[c] = HI[3 * k + 1], B.hz[c] = HI[3 * k + 2];
-          }
+          B.stage(c, o, ck, Law::kHistory ? HI + 3 * k : nullptr);
         }
         law.evaluate_batch(B, nbt, g.dt);
         for (std::size_t c = 0; c < nbt; ++c) {
@@ -1399,7 +1396,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   // Fused steps (run(), without walls): drift_done means that the previous step's tail has made
   // this step's half kick and drift (below, fuse_next: in the same pass over the grains as its
   // second half kick, chunk by chunk); the box, the force buffers and the drift's results
-  // (next_slots_, the ghosts of buffer 1 - gh_cur_) were set at its end.
+  // (next_drift_, the ghosts of buffer 1 - gh_cur_) were set at its end.
   if (!drift_done) {
     box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
     if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
@@ -1417,7 +1414,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   const int nt = threads_for(n);
   update_blocks(nt);
   if (fuse_next) {
-    next_drift_.assign(static_cast<std::size_t>(std::max(nt, 1)), NextDrift{});
+    next_drift_.assign(static_cast<std::size_t>(std::max(nt, 1)), DriftResult{});
     fused_fail_.assign(static_cast<std::size_t>(std::max(nt, 1)), {});
   }
   Clock::time_point t1, t2, t3;
@@ -1437,6 +1434,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     Top2 top;               // the two largest squared displacements
     double vm = 0, qm = 0;  // the largest |v|_1 and |v_dashpot|_1
     int pos_bad = 0;        // a non-finite position (see the wrap below)
+    DriftResult result() const { return {top.a, top.b, vm, qm, pos_bad}; }
   };
   using Forces = std::array<const std::vector<double>*, 3>;
   auto drift_chunk = [&](const Box& bx, const Forces& ft, const Forces& fo, std::size_t c0, std::size_t c1, DriftAcc& a) {
@@ -1551,16 +1549,21 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     const double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
     const double *const VX = p.vx.data(), *const VY = p.vy.data(), *const VZ = p.vz.data();
     const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
-    // Without walls in a box periodic in z, the drift has checked the positions (slots_[t].bad_pos)
+    // Without walls in a box periodic in z, the drift has checked the positions (drift.bad_pos)
     // and only the velocities are left to scan; otherwise the positions too, against the walls.
     const bool velocities_only = walls.empty() && (box.periodic_z || box.lees_edwards);
-    int my_bad = velocities_only ? slots_[t].bad_pos : 0;
+    int my_bad = velocities_only ? slots_[t].drift.bad_pos : 0;
     // fuse_next: the next step's first half kick and drift of every chunk, right after its scan
     // (the state of this step is then gone for the chunk: a chunk that fails the scan gets its
     // culprit named first, and the drift stops there; fused_fail_).
     DriftAcc na;
     const bool fuse_here = fuse_next && my_bad == 0;  // (a non-finite position: no drift at all)
     bool fusing = fuse_here;
+    // The first failing grain of slots [i0, i1), while their state is this step's.
+    auto name_failure = [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t i = i0; i < i1 && fused_fail_[t].second.empty(); ++i)
+        if (std::string m = grain_failure(i); !m.empty()) fused_fail_[t] = {i, std::move(m)};
+    };
     for (std::size_t b = t; b < nb2; b += team) {
       if (t == 0 && b == 0 && walls.empty()) t3 = Clock::now();
       // In chunks of kChunk grains, so that the scan reads what the kick has just written.
@@ -1580,22 +1583,16 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
           }
         }
         my_bad |= chunk_bad;
-        if (fusing && chunk_bad) {
-          for (std::size_t i = c0; i < c1 && fused_fail_[t].second.empty(); ++i)
-            fused_fail_[t] = {i, grain_failure(i)};
-          fusing = false;
-        }
+        if (fusing && chunk_bad) name_failure(c0, c1), fusing = false;
         if (fusing) drift_chunk(next_box, {&p.fx, &p.fy, &p.fz}, {&fox_, &foy_, &foz_}, c0, c1, na);
       }
     }
     if (fusing) {
-      next_drift_[t] = {na.top.a, na.top.b, na.vm, na.qm, na.pos_bad};
+      next_drift_[t] = na.result();
       if (team > 1) fill_ghosts(t, team, 1 - gh_cur_);
     } else if (fuse_next && !fuse_here) {
       // (nothing drifted: this step's state of every own grain is there to be scanned)
-      for (std::size_t b = t; b < nb2 && fused_fail_[t].second.empty(); b += team)
-        for (std::size_t i = blk_[b]; i < blk_[b + 1] && fused_fail_[t].second.empty(); ++i)
-          if (std::string m = grain_failure(i); !m.empty()) fused_fail_[t] = {i, m};
+      for (std::size_t b = t; b < nb2; b += team) name_failure(blk_[b], blk_[b + 1]);
     }
     slots_[t].bad = my_bad;
     if (team > 1) slots_[t].busy += seconds(tb, Clock::now());
@@ -1608,8 +1605,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
       for (std::size_t b = t; b < nb; b += team)
         for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk)
           drift_chunk(box, {&fox_, &foy_, &foz_}, {&p.fx, &p.fy, &p.fz}, c0, std::min(c0 + kChunk, blk_[b + 1]), a);
-      ThreadSlot& sl = slots_[t];
-      sl.top_a = a.top.a, sl.top_b = a.top.b, sl.vm = a.vm, sl.qm = a.qm, sl.bad_pos = a.pos_bad;
+      slots_[t].drift = a.result();
       if (team > 1) fill_ghosts(t, team, gh_cur_);  // (again after a rebuild)
       sync();
     }
@@ -1619,8 +1615,9 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     Top2 top;
     double vm1 = 0, qm1 = 0;
     for (std::size_t s = 0; s < team; ++s) {
-      top.merge(Top2{slots_[s].top_a, slots_[s].top_b});
-      vm1 = std::max(vm1, slots_[s].vm), qm1 = std::max(qm1, slots_[s].qm);
+      const DriftResult& d = slots_[s].drift;
+      top.merge(Top2{d.top_a, d.top_b});
+      vm1 = std::max(vm1, d.vm), qm1 = std::max(qm1, d.qm);
     }
     const double bound = gap_bound(std::sqrt(top.a), std::sqrt(top.b));
     const bool moved = bound >= skin;
@@ -1692,21 +1689,14 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     // by its pair loop), its list check's inputs and its ghosts.
     box = next_box;
     p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
-    for (std::size_t t = 0; t < next_drift_.size() && t < slots_.size(); ++t) {
-      const NextDrift& d = next_drift_[t];
-      slots_[t].top_a = d.top_a, slots_[t].top_b = d.top_b, slots_[t].vm = d.vm, slots_[t].qm = d.qm;
-      slots_[t].bad_pos = d.bad_pos;
-    }
+    for (std::size_t t = 0; t < next_drift_.size() && t < slots_.size(); ++t) slots_[t].drift = next_drift_[t];
     gh_cur_ = 1 - gh_cur_;
   }
   timing.integrate += seconds(t0, t1) + seconds(t3, Clock::now());
   timing.neighbor += seconds(t1, t2);
 }
 
-void System::step() {
-  if (frictional()) step_impl(FrictionalLaw(params), false, false);
-  else step_impl(FrictionlessLaw(params), false, false);
-}
+void System::step() { run(1); }
 
 template <class Law>
 void System::run_impl(const Law& law, std::int64_t k) {

@@ -247,6 +247,8 @@ class System {
   static constexpr std::size_t kSearchChunk = 64;
   std::vector<double> search_box_;
   void refresh_search_boxes();
+  /// Grows the box of grain slot i's chunk to its reference and radius.
+  void grow_search_box(std::size_t i);
   std::vector<std::vector<std::pair<int, int>>> pr_found_;  // per thread
   // Threads (step_impl, pair_block): row blocks (boundaries, multiples of kChunk), one per thread;
   // the cross pairs (row i in an earlier block than j) numbered q in pair order (xq_start_: the
@@ -269,14 +271,18 @@ class System {
     PackedGrain g;
     PackedVelocity v;
   };
-  /// Per-thread results of a step (one cache line each).
-  struct alignas(64) ThreadSlot {
+  /// What a thread's drift found, for the list check and the pair loop's first pass.
+  struct DriftResult {
     double top_a = 0, top_b = 0;  // the two largest squared displacements (m^2)
     double vm = 0;                // the largest |v|_1 (m/s)
     double qm = 0;                // the largest |v_dashpot|_1 (m/s; the pair loop's first pass)
+    int bad_pos = 0;              // a non-finite position
+  };
+  /// Per-thread results of a step (one cache line each).
+  struct alignas(64) ThreadSlot {
+    DriftResult drift;
     std::size_t fail = 0;         // first pair with a too large overlap (np: none)
     int bad = 0;                  // a non-finite state or a grain through a wall
-    int bad_pos = 0;              // the drift: a non-finite position
     double busy = 0;              // seconds since update_blocks after the mid-step barrier (pairs, kick)
   };
   std::vector<std::size_t> blk_;
@@ -293,11 +299,7 @@ class System {
   int gh_cur_ = 0;
   // A fused step's tail (step_impl, fuse_next): the next step's drift results per thread, and
   // the first culprit of a failed scan per thread (grain slot, message).
-  struct NextDrift {
-    double top_a = 0, top_b = 0, vm = 0, qm = 0;
-    int bad_pos = 0;
-  };
-  std::vector<NextDrift> next_drift_;
+  std::vector<DriftResult> next_drift_;
   std::vector<std::pair<std::size_t, std::string>> fused_fail_;
   struct GhostCopy {
     int b, s, i;  // block, its ghost slot, the grain
