@@ -9,7 +9,11 @@
 #   speed-up     = t(1 thread, faster CPU) / t(2 threads)   (the issue's "x the one-thread throughput")
 #   ceiling      = t(faster) / t_ideal, t_ideal = 1 / (1/t_0 + 1/t_1)   (both CPUs busy, perfect balance)
 #   efficiency   = t_ideal / t(2 threads)
-# and the medians over the rounds. The series of the two-thread run must equal the one-thread one
+# Then the same two one-thread runs side by side, at the same time (CPU 0 and CPU 1, each its own
+# copy of the run: what the machine gives two independent jobs, memory and caches shared), and
+#   side ceiling = t(faster) / t_side, t_side = 1 / (1/t_0' + 1/t_1') of the side-by-side times,
+# the speed-up two independent jobs would give (thirteenth session: 1.9-2.0 while the two-thread
+# run gave 1.5); and the medians over the rounds. The series of the two-thread run must equal the one-thread one
 # (md5 of the TSV).
 #
 # Each round also prints the one-way cache-line latency between CPU 0 and 1 (bench/core-latency,
@@ -34,33 +38,40 @@ command -v taskset >/dev/null || { echo "threads: taskset (util-linux) is requir
 [ "$(nproc)" -ge 2 ] || { echo "threads: needs two CPUs" >&2; exit 1; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-run() {  # N threads [cpu] -> wall ns per particle-step; the TSV in $tmp/o<threads>.tsv
+run() {  # N threads [cpu [tag]] -> wall ns per particle-step; the TSV in $tmp/o<threads><tag>.tsv
   local pin=()
   [ -n "${3:-}" ] && pin=(taskset -c "$3")
-  "${pin[@]}" "$SIM" --resume "$WORK/poly-le$1.ckpt" --any-version --threads "$2" --quiet --tsv >"$tmp/o$2.tsv" 2>"$tmp/o.err"
-  grep 'shear:' "$tmp/o.err" | sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/'
+  "${pin[@]}" "$SIM" --resume "$WORK/poly-le$1.ckpt" --any-version --threads "$2" --quiet --tsv >"$tmp/o$2${4:-}.tsv" 2>"$tmp/o${4:-}.err"
+  grep 'shear:' "$tmp/o${4:-}.err" | sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/'
+}
+side() {  # N -> the wall ns per particle-step of one-thread runs on CPU 0 and CPU 1 at the same time
+  run "$1" 1 0 s0 >"$tmp/s0" & local p=$!
+  run "$1" 1 1 s1 >"$tmp/s1"
+  wait "$p"
+  echo "$(cat "$tmp/s0") $(cat "$tmp/s1")"
 }
 # The one-way cache-line latency between CPU 0 and 1 in each round (bench/core-latency, next to the
 # shear-sim binary or LATENCY=path; "-" when not built: cmake --build build --target core-latency).
 LAT=${LATENCY:-$(dirname "$SIM")/core-latency}
 lat() { if [ -x "$LAT" ]; then "$LAT" 0 1 | sed -E 's/.*latency ([0-9]+) ns.*/\1/'; else echo -; fi; }
-printf "%-5s %6s %9s %9s %9s %9s %8s %11s %7s %s\n" round N "1thr cpu0" "1thr cpu1" "2thr" speed-up ceiling efficiency "lat ns" "md5 2thr = 1thr"
+printf "%-5s %6s %9s %9s %9s %9s %8s %11s %13s %12s %7s %s\n" round N "1thr cpu0" "1thr cpu1" "2thr" speed-up ceiling efficiency "side by side" "side ceiling" "lat ns" "md5 2thr = 1thr"
 for n in $NS; do
   [ -s "$WORK/poly-le$n.ckpt" ] || { echo "threads: $WORK/poly-le$n.ckpt missing (run bench/run-bench.sh $WORK first)" >&2; exit 2; }
   for r in $(seq 1 "$ROUNDS"); do
-    a=$(run "$n" 1 0); b=$(run "$n" 1 1); c=$(run "$n" 2); l=$(lat)
+    a=$(run "$n" 1 0); b=$(run "$n" 1 1); c=$(run "$n" 2); read -r a2 b2 < <(side "$n"); l=$(lat)
     same=$(cmp -s "$tmp/o1.tsv" "$tmp/o2.tsv" && echo yes || echo NO)
-    awk -v r="$r" -v n="$n" -v a="$a" -v b="$b" -v c="$c" -v s="$same" -v l="$l" 'BEGIN {
-      f = a < b ? a : b; ti = 1 / (1 / a + 1 / b);
-      printf "%-5s %6s %9.2f %9.2f %9.2f %9.2f %8.2f %11.2f %7s %s\n", r, n, a, b, c, f / c, f / ti, ti / c, l, s }' | tee -a "$tmp/rows"
+    awk -v r="$r" -v n="$n" -v a="$a" -v b="$b" -v c="$c" -v a2="$a2" -v b2="$b2" -v s="$same" -v l="$l" 'BEGIN {
+      f = a < b ? a : b; ti = 1 / (1 / a + 1 / b); ts = 1 / (1 / a2 + 1 / b2);
+      printf "%-5s %6s %9.2f %9.2f %9.2f %9.2f %8.2f %11.2f %13s %12.2f %7s %s\n", r, n, a, b, c, f / c, f / ti, ti / c,
+        sprintf("%.2f|%.2f", a2, b2), f / ts, l, s }' | tee -a "$tmp/rows"
   done
 done
 for n in $NS; do
-  for col in 6 7 8; do
+  for col in 6 7 8 10; do
     awk -v n="$n" '$2 == n' "$tmp/rows" | awk -v c="$col" '{print $c}' | sort -g |
-      awk -v n="$n" -v c="$col" 'BEGIN {split("speed-up ceiling efficiency", nm, " ")}
+      awk -v n="$n" -v c="$col" 'BEGIN {nm[6] = "speed-up"; nm[7] = "ceiling"; nm[8] = "efficiency"; nm[10] = "side ceiling"}
         {a[NR] = $1} END {m = NR % 2 ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2;
-        printf "# N = %s  %-10s median %.2f [%.2f, %.2f]\n", n, nm[c - 5], m, a[1], a[NR]}'
+        printf "# N = %s  %-12s median %.2f [%.2f, %.2f]\n", n, nm[c], m, a[1], a[NR]}'
   done
 done
 echo "# load average: $(cut -d' ' -f1-3 /proc/loadavg); $(cat /proc/self/autogroup 2>/dev/null)"

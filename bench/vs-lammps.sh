@@ -6,7 +6,8 @@
 # back to back, and the ratio is taken per round (median and range over the rounds).
 #
 # Usage: bench/vs-lammps.sh WORKDIR SHEAR_SIM ...   (WORKDIR: a run-bench.sh work directory with
-#        the packings poly-le<N>.ckpt and lammps/poly<5k|20k>.rst; make them once with run-bench.sh)
+#        the packings poly-le<N>.ckpt and lammps/poly<N/1000>k.rst; make them once with run-bench.sh,
+#        a 1e5 one with the anchor's scripts: docs/performance.md, thirteenth session)
 #        A binary given as SHEAR_SIM@DIR resumes the packings of DIR instead (as in bench/ab.sh).
 # Environment: NS ["5000 20000"], ROUNDS [5], PS [2e7] (particle-steps per run, as run-bench.sh),
 #   AUTOGROUP_NICE (as in run-bench.sh; with setsid -w).
@@ -31,8 +32,12 @@ HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 ANCHOR=${ANCHOR:-$HERE/../../shared/anchors/lammps}
 [ -d "$ANCHOR" ] || ANCHOR=/work/shared/anchors/lammps
 command -v lmp >/dev/null || { echo "vs-lammps: lmp not found (bench/run-bench.sh installs the lammps package)" >&2; exit 1; }
+# The anchor's packing of N grains: poly5k, poly20k, poly100k, ... (N = 5000 -> 5k; a 1e5 packing is
+# made with the anchor's gen_packing.py and in.prep as the others, see docs/performance.md,
+# thirteenth session).
+lmp_name() { awk -v n="$1" 'BEGIN {if (n % 1000 == 0) printf "poly%dk", n / 1000; else printf "poly%d", n}'; }
 for n in $NS; do
-  name=$([ "$n" = 5000 ] && echo poly5k || echo poly20k)
+  name=$(lmp_name "$n")
   [ -s "$WORK/lammps/$name.rst" ] && [ -s "$WORK/poly-le$n.ckpt" ] ||
     { echo "vs-lammps: $WORK lacks lammps/$name.rst or poly-le$n.ckpt (run bench/run-bench.sh $WORK first)" >&2; exit 2; }
 done
@@ -43,7 +48,7 @@ for b in "$@"; do printf " %10s %6s" "$(basename "$(dirname "$(dirname "${b%%@*}
 printf "\n"
 for r in $(seq 1 "$ROUNDS"); do
   for n in $NS; do
-    name=$([ "$n" = 5000 ] && echo poly5k || echo poly20k)
+    name=$(lmp_name "$n")
     steps=$(awk -v p="$PS" -v n="$n" 'BEGIN {s = int(p / n); if (s < 500) s = 500; print s}')
     (cd "$WORK/lammps" && lmp -in "$ANCHOR/in.bench" -var idir "$ANCHOR" -var variant poly -var rst "$name.rst" \
       -var neq 100 -var nrun "$steps" -var nthermo "$steps" -log "$tmp/l.log" -screen none)
