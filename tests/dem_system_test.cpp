@@ -558,6 +558,40 @@ TEST_SUITE("unit/dem") {
     CHECK(same_grains(a, b));
   }
 
+  TEST_CASE("list check: the bound after a step is the sum of the two largest displacements, wherever the two grains are") {
+    // The drift reduces the squared displacements per chunk, with AVX-512 in eight lanes merged
+    // after (and a scalar loop for a chunk's last grains). Two fast grains in the same lane
+    // (slots 3 and 11), in neighbouring lanes, in the scalar remainder (1003 grains: the last
+    // chunk has 235 = 29 * 8 + 3), across chunks, and on two threads (blocks).
+    struct Case {
+      std::size_t a, b;
+      int threads;
+    };
+    for (const Case c : {Case{3, 11, 1}, Case{3, 4, 1}, Case{1001, 5, 1}, Case{1000, 1002, 1}, Case{700, 200, 1},
+                         Case{11, 3, 2}, Case{999, 1002, 2}}) {
+      CAPTURE(c.a);
+      CAPTURE(c.b);
+      CAPTURE(c.threads);
+      System s = gas(1003, 0.001, 0.002, 0.05, 0.5, 0.5, 11);
+      s.threads = c.threads;
+      for (std::size_t i = 0; i < s.p.size(); ++i) s.p.vx[i] = s.p.vy[i] = s.p.vz[i] = 0;
+      s.p.vx[c.a] = 1.0, s.p.vy[c.b] = -0.8, s.p.vz[c.b] = 0.3, s.p.vz[(c.a + 500) % s.p.size()] = 0.5;
+      const std::vector<double> x0 = s.p.x, y0 = s.p.y, z0 = s.p.z;  // the references of the build
+      const auto rebuilds = s.rebuilds;
+      s.step();
+      REQUIRE(s.rebuilds == rebuilds);
+      std::vector<double> u;
+      for (std::size_t i = 0; i < s.p.size(); ++i) {
+        double dx = s.p.x[i] - x0[i], dy = s.p.y[i] - y0[i], dz = s.p.z[i] - z0[i];
+        s.box.minimum_image(dx, dy, dz);
+        u.push_back(std::sqrt(dx * dx + dy * dy + dz * dz));
+      }
+      std::sort(u.rbegin(), u.rend());
+      REQUIRE(u[1] > 1.5 * u[2]);  // the two set grains are the fastest
+      CHECK(s.list_bound() == doctest::Approx(u[0] + u[1]).epsilon(1e-12));
+    }
+  }
+
   TEST_CASE("partial rebuilds: the search by chunk boxes lists every pair within reach (periodic box, fast grains through every face)") {
     // 1000 grains: storage sorting is on, so the chunks of partial_rebuild's search are compact
     // and most of them are skipped (axis_gap). Sixteen fast grains cross the periodic faces in x,

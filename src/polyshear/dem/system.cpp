@@ -6,6 +6,7 @@
 #include <immintrin.h>
 #endif
 #include <climits>
+#include <cstddef>
 #include <chrono>
 #include <cmath>
 #include <atomic>
@@ -67,6 +68,40 @@ inline double near_image(double d, double L, double half, bool periodic) {
 [[gnu::always_inline]] inline double near_image_select(double d, double L, double half) {
   return d - (d > half ? L : 0.0) + (d < -half ? L : 0.0);
 }
+#if defined(__AVX512F__)
+// AVX-512 helpers of the drift (System::step_impl). The maskz forms with a full mask: the plain
+// intrinsics pass _mm512_undefined_pd, which GCC 12 warns about as maybe uninitialised; the same
+// instructions. vmax/vmin: the second operand where either is a NaN (as vmaxpd/vminpd).
+[[gnu::always_inline]] inline __m512d unpacklo(__m512d a, __m512d b) { return _mm512_maskz_unpacklo_pd(0xFF, a, b); }
+[[gnu::always_inline]] inline __m512d unpackhi(__m512d a, __m512d b) { return _mm512_maskz_unpackhi_pd(0xFF, a, b); }
+template <int kImm>
+[[gnu::always_inline]] inline __m512d lanes(__m512d a, __m512d b) { return _mm512_maskz_shuffle_f64x2(0xFF, a, b, kImm); }
+[[gnu::always_inline]] inline __m512d vmax(__m512d a, __m512d b) { return _mm512_maskz_max_pd(0xFF, a, b); }
+[[gnu::always_inline]] inline __m512d vmin(__m512d a, __m512d b) { return _mm512_maskz_min_pd(0xFF, a, b); }
+/// Eight 64-byte records of eight doubles from eight field vectors (r_f: field f of eight
+/// consecutive grains): record g = (r_0[g], ..., r_7[g]) at out + 8 g (64-byte aligned). A
+/// transpose in registers (24 shuffles) instead of 64 scalar loads and stores: the same values.
+[[gnu::always_inline]] inline void store_records8(double* out, __m512d r0, __m512d r1, __m512d r2, __m512d r3,
+                                                  __m512d r4, __m512d r5, __m512d r6, __m512d r7) {
+  const __m512d t0 = unpacklo(r0, r1), t1 = unpackhi(r0, r1);
+  const __m512d t2 = unpacklo(r2, r3), t3 = unpackhi(r2, r3);
+  const __m512d t4 = unpacklo(r4, r5), t5 = unpackhi(r4, r5);
+  const __m512d t6 = unpacklo(r6, r7), t7 = unpackhi(r6, r7);
+  // 128-bit lanes: u0 holds grains 0 and 4 of fields 0-3, u4 those of fields 4-7, and so on.
+  const __m512d u0 = lanes<0x88>(t0, t2), u1 = lanes<0xDD>(t0, t2);
+  const __m512d u2 = lanes<0x88>(t1, t3), u3 = lanes<0xDD>(t1, t3);
+  const __m512d u4 = lanes<0x88>(t4, t6), u5 = lanes<0xDD>(t4, t6);
+  const __m512d u6 = lanes<0x88>(t5, t7), u7 = lanes<0xDD>(t5, t7);
+  _mm512_store_pd(out + 0, lanes<0x88>(u0, u4));
+  _mm512_store_pd(out + 32, lanes<0xDD>(u0, u4));
+  _mm512_store_pd(out + 16, lanes<0x88>(u1, u5));
+  _mm512_store_pd(out + 48, lanes<0xDD>(u1, u5));
+  _mm512_store_pd(out + 8, lanes<0x88>(u2, u6));
+  _mm512_store_pd(out + 40, lanes<0xDD>(u2, u6));
+  _mm512_store_pd(out + 24, lanes<0x88>(u3, u7));
+  _mm512_store_pd(out + 56, lanes<0xDD>(u3, u7));
+}
+#endif
 }  // namespace
 
 /// A persistent team of worker threads for System::step_impl (threads > 1): one job per step, run
@@ -1514,16 +1549,49 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
       V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
       Q1[i - c0] = std::abs(QX[i - c0]) + std::abs(QY[i - c0]) + std::abs(QZ[i - c0]);
     }
-    // The packed records, one grain at a time (whole records, sequential stores: an
-    // element-wise loop would scatter every field).
-    for (std::size_t i = c0; i < c1; ++i) {
+    // The packed records, whole records in sequential stores (an element-wise loop would scatter
+    // every field): with AVX-512 eight grains at a time, transposed in registers (the scalar
+    // loop's stores were ~40 % of the drift at 5000 grains, its base pointers spilled); the pads
+    // are zero, as value-initialised.
+    std::size_t i = c0;
+#if defined(__AVX512F__)
+    static_assert(sizeof(PackedGrain) == 64 && sizeof(PackedVelocity) == 64 && offsetof(PackedGrain, x) == 0 &&
+                  offsetof(PackedGrain, pad) == 56 && offsetof(PackedVelocity, vx) == 0 && offsetof(PackedVelocity, pad1) == 56);
+    for (const __m512d zero = _mm512_setzero_pd(); i + 8 <= c1; i += 8) {
+      const std::size_t l = i - c0;
+      store_records8(&PK[i].x, _mm512_loadu_pd(PX + i), _mm512_loadu_pd(PY + i), _mm512_loadu_pd(PZ + i),
+                     _mm512_loadu_pd(RA + i), _mm512_loadu_pd(QX + l), _mm512_loadu_pd(QY + l), _mm512_loadu_pd(QZ + l), zero);
+      store_records8(&PV[i].vx, _mm512_loadu_pd(VX + i), _mm512_loadu_pd(VY + i), _mm512_loadu_pd(VZ + i),
+                     _mm512_loadu_pd(WX + i), _mm512_loadu_pd(WY + i), _mm512_loadu_pd(WZ + i), zero, zero);
+    }
+#endif
+    for (; i < c1; ++i) {
       PackedGrain& q = PK[i];
       q.x = PX[i], q.y = PY[i], q.z = PZ[i], q.r = RA[i];
       q.vx = QX[i - c0], q.vy = QY[i - c0], q.vz = QZ[i - c0];
       PackedVelocity& u = PV[i];
       u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
     }
-    for (std::size_t i = 0; i < c1 - c0; ++i) a.top.add(D2[i]), a.vm = std::max(a.vm, V1[i]), a.qm = std::max(a.qm, Q1[i]);
+    // The two largest displacements and the largest speeds: order-independent (the two largest
+    // of a multiset, maxima; a NaN is skipped as by the scalar comparisons, the values are >= 0),
+    // so with AVX-512 eight lanes each keep their own and are merged after.
+    std::size_t l0 = 0;
+#if defined(__AVX512F__)
+    {
+      const __m512d zero = _mm512_setzero_pd();
+      __m512d ta = zero, tb = zero, vm = zero, qm = zero;
+      for (; l0 + 8 <= c1 - c0; l0 += 8) {
+        const __m512d d = vmax(_mm512_load_pd(D2 + l0), zero);  // (a NaN -> 0: no change)
+        tb = vmax(tb, vmin(ta, d)), ta = vmax(ta, d);
+        vm = vmax(_mm512_load_pd(V1 + l0), vm), qm = vmax(_mm512_load_pd(Q1 + l0), qm);
+      }
+      alignas(64) double la[8], lb[8], lv[8], lq[8];
+      _mm512_store_pd(la, ta), _mm512_store_pd(lb, tb), _mm512_store_pd(lv, vm), _mm512_store_pd(lq, qm);
+      for (int e = 0; e < 8; ++e)
+        a.top.merge(Top2{la[e], lb[e]}), a.vm = std::max(a.vm, lv[e]), a.qm = std::max(a.qm, lq[e]);
+    }
+#endif
+    for (std::size_t i = l0; i < c1 - c0; ++i) a.top.add(D2[i]), a.vm = std::max(a.vm, V1[i]), a.qm = std::max(a.qm, Q1[i]);
   };
   // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team; with
   // fuse_next, chunk by chunk after the scan, the next step's first half kick and drift.
