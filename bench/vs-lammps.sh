@@ -10,7 +10,10 @@
 #        a 1e5 one with the anchor's scripts: docs/performance.md, thirteenth session)
 #        A binary given as SHEAR_SIM@DIR resumes the packings of DIR instead (as in bench/ab.sh).
 # Environment: NS ["5000 20000"], ROUNDS [5], PS [2e7] (particle-steps per run, as run-bench.sh),
-#   AUTOGROUP_NICE (as in run-bench.sh; with setsid -w).
+#   AUTOGROUP_NICE (as in run-bench.sh; with setsid -w), LAMMPS_PREP [0]: 1 makes a missing
+#   lammps/poly<N/1000>k.rst with the anchor's protocol (gen_packing.py at phi 0.45, seed 1 for
+#   5000, 2 for 20000 as the anchor, 3 otherwise; in.prep to phi 0.658 and 50000 shear steps;
+#   about 32 minutes of one core at 1e5).
 # Output: per round and N the wall ns per particle-step of LAMMPS and of every binary and the
 # ratio LAMMPS / shear-sim (> 1: shear-sim is faster), then the median and range per binary.
 set -euo pipefail
@@ -36,10 +39,20 @@ command -v lmp >/dev/null || { echo "vs-lammps: lmp not found (bench/run-bench.s
 # made with the anchor's gen_packing.py and in.prep as the others, see docs/performance.md,
 # thirteenth session).
 lmp_name() { awk -v n="$1" 'BEGIN {if (n % 1000 == 0) printf "poly%dk", n / 1000; else printf "poly%d", n}'; }
+lmp_prep() {  # N -> $WORK/lammps/<name>.rst, the anchor's preparation (its run-bench.sh's, at any N)
+  local n=$1 name seed=3; name=$(lmp_name "$1")
+  [ "$n" = 5000 ] && seed=1; [ "$n" = 20000 ] && seed=2
+  mkdir -p "$WORK/lammps"
+  echo "vs-lammps: preparing $WORK/lammps/$name.rst (the anchor's in.prep; see prep_$name.log)" >&2
+  (cd "$WORK/lammps" && python3 "$ANCHOR/gen_packing.py" poly "$n" 0.45 "$seed" "$name.data" >/dev/null &&
+    lmp -in "$ANCHOR/in.prep" -var idir "$ANCHOR" -var variant poly -var data "$name.data" -var out "$name.rst" \
+      -var phifast 0.55 -var phitarget 0.658 -var nshear 50000 -log "prep_$name.log" -screen none)
+}
 for n in $NS; do
   name=$(lmp_name "$n")
+  [ -s "$WORK/lammps/$name.rst" ] || [ "${LAMMPS_PREP:-0}" != 1 ] || lmp_prep "$n"
   [ -s "$WORK/lammps/$name.rst" ] && [ -s "$WORK/poly-le$n.ckpt" ] ||
-    { echo "vs-lammps: $WORK lacks lammps/$name.rst or poly-le$n.ckpt (run bench/run-bench.sh $WORK first)" >&2; exit 2; }
+    { echo "vs-lammps: $WORK lacks lammps/$name.rst or poly-le$n.ckpt (run bench/run-bench.sh $WORK first; LAMMPS_PREP=1 makes the first)" >&2; exit 2; }
 done
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
