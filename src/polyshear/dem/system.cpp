@@ -1533,8 +1533,68 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
         PX[i] = x, PY[i] = y, PZ[i] = z;
       }
     }
+    // (3) The displacements since the list references and the predicted velocities, (4) the
+    // packed records (whole records in sequential stores: an element-wise loop would scatter every
+    // field; the pads are zero, as value-initialised), (5) the two largest displacements and the
+    // largest speeds (order-independent: the two largest of a multiset, maxima; a NaN is skipped
+    // as by the scalar comparisons, the values are >= 0). With AVX-512 the three in one pass,
+    // eight grains at a time in registers (the same operations in the same order: the same bits),
+    // the records transposed (store_records8), the reductions in eight lanes merged after; the
+    // scalar loops do a chunk's last grains (and everything without AVX-512).
+    std::size_t i0 = c0;
+#if defined(__AVX512F__)
+    static_assert(sizeof(PackedGrain) == 64 && sizeof(PackedVelocity) == 64 && offsetof(PackedGrain, x) == 0 &&
+                  offsetof(PackedGrain, pad) == 56 && offsetof(PackedVelocity, vx) == 0 && offsetof(PackedVelocity, pad1) == 56);
+    {
+      const __m512d zero = _mm512_setzero_pd(), vstrain = _mm512_set1_pd(strain);
+      const __m512d vlx = _mm512_set1_pd(lx), vly = _mm512_set1_pd(ly), vlz = _mm512_set1_pd(lzp);
+      const __m512d vhx = _mm512_set1_pd(hx), vhy = _mm512_set1_pd(hy), vhz = _mm512_set1_pd(hz);
+      const __m512d nhx = _mm512_set1_pd(-hx), nhy = _mm512_set1_pd(-hy), nhz = _mm512_set1_pd(-hz);
+      const __m512d half_step = _mm512_set1_pd(0.5 * step), b1 = _mm512_set1_pd(1 + kDashpotBeta);
+      const __m512d bb = _mm512_set1_pd(kDashpotBeta);
+      // near_image_select: d - (d > half ? L : 0) + (d < -half ? L : 0)
+      auto near = [](__m512d d, __m512d L, __m512d half, __m512d nhalf) {
+        const __m512d up = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(d, half, _CMP_GT_OQ), L);
+        const __m512d dn = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(d, nhalf, _CMP_LT_OQ), L);
+        return _mm512_add_pd(_mm512_sub_pd(d, up), dn);
+      };
+      // dashpot_velocity: v + im ((1 + beta) f - beta f_old)
+      auto dashpot = [&](__m512d v, __m512d im, __m512d f, __m512d fo) {
+        return _mm512_add_pd(v, _mm512_mul_pd(im, _mm512_sub_pd(_mm512_mul_pd(b1, f), _mm512_mul_pd(bb, fo))));
+      };
+      auto abs_sum = [](__m512d a, __m512d b, __m512d c) {
+        return _mm512_add_pd(_mm512_add_pd(_mm512_abs_pd(a), _mm512_abs_pd(b)), _mm512_abs_pd(c));
+      };
+      __m512d ta = zero, tb = zero, vm = zero, qm = zero;
+      for (; i0 + 8 <= c1; i0 += 8) {
+        const std::size_t i = i0;
+        const __m512d x = _mm512_loadu_pd(PX + i), y = _mm512_loadu_pd(PY + i), z = _mm512_loadu_pd(PZ + i);
+        const __m512d zr = _mm512_loadu_pd(ZR + i);
+        const __m512d ex = _mm512_sub_pd(_mm512_sub_pd(x, _mm512_loadu_pd(XR + i)), _mm512_mul_pd(vstrain, zr));
+        const __m512d dx = near(ex, vlx, vhx, nhx);
+        const __m512d dy = near(_mm512_sub_pd(y, _mm512_loadu_pd(YR + i)), vly, vhy, nhy);
+        const __m512d dz = near(_mm512_sub_pd(z, zr), vlz, vhz, nhz);
+        const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+        const __m512d im = _mm512_mul_pd(half_step, _mm512_loadu_pd(IM + i));
+        const __m512d vx = _mm512_loadu_pd(VX + i), vy = _mm512_loadu_pd(VY + i), vz = _mm512_loadu_pd(VZ + i);
+        const __m512d qx = dashpot(vx, im, _mm512_loadu_pd(FX + i), _mm512_loadu_pd(OX + i));
+        const __m512d qy = dashpot(vy, im, _mm512_loadu_pd(FY + i), _mm512_loadu_pd(OY + i));
+        const __m512d qz = dashpot(vz, im, _mm512_loadu_pd(FZ + i), _mm512_loadu_pd(OZ + i));
+        store_records8(&PK[i].x, x, y, z, _mm512_loadu_pd(RA + i), qx, qy, qz, zero);
+        store_records8(&PV[i].vx, vx, vy, vz, _mm512_loadu_pd(WX + i), _mm512_loadu_pd(WY + i),
+                       _mm512_loadu_pd(WZ + i), zero, zero);
+        const __m512d d = vmax(d2, zero);  // (a NaN -> 0: no change)
+        tb = vmax(tb, vmin(ta, d)), ta = vmax(ta, d);
+        vm = vmax(abs_sum(vx, vy, vz), vm), qm = vmax(abs_sum(qx, qy, qz), qm);
+      }
+      alignas(64) double la[8], lb[8], lv[8], lq[8];
+      _mm512_store_pd(la, ta), _mm512_store_pd(lb, tb), _mm512_store_pd(lv, vm), _mm512_store_pd(lq, qm);
+      for (int e = 0; e < 8; ++e)
+        a.top.merge(Top2{la[e], lb[e]}), a.vm = std::max(a.vm, lv[e]), a.qm = std::max(a.qm, lq[e]);
+    }
+#endif
 #pragma omp simd
-    for (std::size_t i = c0; i < c1; ++i) {
+    for (std::size_t i = i0; i < c1; ++i) {
       const double x = PX[i], y = PY[i], z = PZ[i];
       // (x - XR lies in (-lx, lx); with |strain ZR| > lx / 2, possible only in a box much
       // taller than wide, near_image_select may leave |dx| >= lx / 2: a rebuild, never a miss.)
@@ -1549,49 +1609,14 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
       V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
       Q1[i - c0] = std::abs(QX[i - c0]) + std::abs(QY[i - c0]) + std::abs(QZ[i - c0]);
     }
-    // The packed records, whole records in sequential stores (an element-wise loop would scatter
-    // every field): with AVX-512 eight grains at a time, transposed in registers (the scalar
-    // loop's stores were ~40 % of the drift at 5000 grains, its base pointers spilled); the pads
-    // are zero, as value-initialised.
-    std::size_t i = c0;
-#if defined(__AVX512F__)
-    static_assert(sizeof(PackedGrain) == 64 && sizeof(PackedVelocity) == 64 && offsetof(PackedGrain, x) == 0 &&
-                  offsetof(PackedGrain, pad) == 56 && offsetof(PackedVelocity, vx) == 0 && offsetof(PackedVelocity, pad1) == 56);
-    for (const __m512d zero = _mm512_setzero_pd(); i + 8 <= c1; i += 8) {
-      const std::size_t l = i - c0;
-      store_records8(&PK[i].x, _mm512_loadu_pd(PX + i), _mm512_loadu_pd(PY + i), _mm512_loadu_pd(PZ + i),
-                     _mm512_loadu_pd(RA + i), _mm512_loadu_pd(QX + l), _mm512_loadu_pd(QY + l), _mm512_loadu_pd(QZ + l), zero);
-      store_records8(&PV[i].vx, _mm512_loadu_pd(VX + i), _mm512_loadu_pd(VY + i), _mm512_loadu_pd(VZ + i),
-                     _mm512_loadu_pd(WX + i), _mm512_loadu_pd(WY + i), _mm512_loadu_pd(WZ + i), zero, zero);
-    }
-#endif
-    for (; i < c1; ++i) {
+    for (std::size_t i = i0; i < c1; ++i) {
       PackedGrain& q = PK[i];
       q.x = PX[i], q.y = PY[i], q.z = PZ[i], q.r = RA[i];
       q.vx = QX[i - c0], q.vy = QY[i - c0], q.vz = QZ[i - c0];
       PackedVelocity& u = PV[i];
       u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
     }
-    // The two largest displacements and the largest speeds: order-independent (the two largest
-    // of a multiset, maxima; a NaN is skipped as by the scalar comparisons, the values are >= 0),
-    // so with AVX-512 eight lanes each keep their own and are merged after.
-    std::size_t l0 = 0;
-#if defined(__AVX512F__)
-    {
-      const __m512d zero = _mm512_setzero_pd();
-      __m512d ta = zero, tb = zero, vm = zero, qm = zero;
-      for (; l0 + 8 <= c1 - c0; l0 += 8) {
-        const __m512d d = vmax(_mm512_load_pd(D2 + l0), zero);  // (a NaN -> 0: no change)
-        tb = vmax(tb, vmin(ta, d)), ta = vmax(ta, d);
-        vm = vmax(_mm512_load_pd(V1 + l0), vm), qm = vmax(_mm512_load_pd(Q1 + l0), qm);
-      }
-      alignas(64) double la[8], lb[8], lv[8], lq[8];
-      _mm512_store_pd(la, ta), _mm512_store_pd(lb, tb), _mm512_store_pd(lv, vm), _mm512_store_pd(lq, qm);
-      for (int e = 0; e < 8; ++e)
-        a.top.merge(Top2{la[e], lb[e]}), a.vm = std::max(a.vm, lv[e]), a.qm = std::max(a.qm, lq[e]);
-    }
-#endif
-    for (std::size_t i = l0; i < c1 - c0; ++i) a.top.add(D2[i]), a.vm = std::max(a.vm, V1[i]), a.qm = std::max(a.qm, Q1[i]);
+    for (std::size_t i = i0 - c0; i < c1 - c0; ++i) a.top.add(D2[i]), a.vm = std::max(a.vm, V1[i]), a.qm = std::max(a.qm, Q1[i]);
   };
   // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team; with
   // fuse_next, chunk by chunk after the scan, the next step's first half kick and drift.
