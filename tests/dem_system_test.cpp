@@ -592,6 +592,46 @@ TEST_SUITE("unit/dem") {
     }
   }
 
+  TEST_CASE("pair loop: the superset bound from the drift's largest dashpot speed gives the bits of the exact decision") {
+    // A dilute gas at rest but for 50 pairs of neighbours sent head-on at each other at 2.5 m/s.
+    // A pair acts once it is within 0.5 |vn| dt of contact (boundary_weight: its dashpot share),
+    // and the bound 2 dt max |q|_1 >= dt |dv|_1 >= dt |vn| covers that with room: taken from a
+    // wrong maximum (checked: a tenth of the largest dashpot speed; lanes of the drift's
+    // reduction left out), it skips such a step, which gives other bits. On one and two threads
+    // (the drift's reductions are per block).
+    for (int threads : {1, 2}) {
+      CAPTURE(threads);
+      System a = gas(2000, 0.001, 0.002, 0.05, 0.5, 0.5, 5);
+      std::vector<char> used(a.p.size(), 0);
+      for (std::size_t i = 0; i < a.p.size(); ++i) a.p.vx[i] = a.p.vy[i] = a.p.vz[i] = a.p.wx[i] = 0;
+      int sent = 0;
+      for (std::size_t i = 0; i < a.p.size() && sent < 50; i += 37) {
+        if (used[i]) continue;
+        std::size_t best = i;
+        double bd = HUGE_VAL, bx = 0, by = 0, bz = 0;
+        for (std::size_t j = 0; j < a.p.size(); ++j) {
+          if (j == i || used[j]) continue;
+          double dx = a.p.x[j] - a.p.x[i], dy = a.p.y[j] - a.p.y[i], dz = a.p.z[j] - a.p.z[i];
+          a.box.minimum_image(dx, dy, dz);
+          const double d = std::sqrt(dx * dx + dy * dy + dz * dz) - a.p.radius[i] - a.p.radius[j];
+          if (d < bd) bd = d, best = j, bx = dx, by = dy, bz = dz;
+        }
+        if (best == i || bd > 0.002) continue;
+        const double l = std::sqrt(bx * bx + by * by + bz * bz), u = 2.5;
+        a.p.vx[i] = u * bx / l, a.p.vy[i] = u * by / l, a.p.vz[i] = u * bz / l;
+        a.p.vx[best] = -a.p.vx[i], a.p.vy[best] = -a.p.vy[i], a.p.vz[best] = -a.p.vz[i];
+        used[i] = used[best] = 1, ++sent;
+      }
+      REQUIRE(sent >= 40);
+      a.threads = threads;
+      System b = a;
+      b.exact_pair_filter = true;
+      for (int k = 0; k < 600; ++k) a.step(), b.step();
+      CHECK(a.dissipated > 0);
+      CHECK(same_grains(a, b));
+    }
+  }
+
   TEST_CASE("partial rebuilds: the search by chunk boxes lists every pair within reach (periodic box, fast grains through every face)") {
     // 1000 grains: storage sorting is on, so the chunks of partial_rebuild's search are compact
     // and most of them are skipped (axis_gap). Sixteen fast grains cross the periodic faces in x,

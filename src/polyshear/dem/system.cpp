@@ -1740,7 +1740,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     // (chunk_diss_ keeps its size between rebuilds; the pair loop writes every entry.)
     // A bound on every pair's dt |dv|_1 in the pair loop's first pass: dt (|q_i|_1 + |q_j|_1) <=
     // 2 dt max |q|_1 (q the dashpot velocities of the packed records).
-    const double my_reach_extra = 2 * dt * qm1;  // (every thread the same value)
+    const double my_reach_extra = exact_pair_filter ? HUGE_VAL : 2 * dt * qm1;  // (every thread the same value)
     if (t == 0) reach_extra = my_reach_extra;     // (read after this parallel region)
     if (!moved) tail(t, team, my_reach_extra);
   });

@@ -129,6 +129,10 @@ class System {
   /// differs from that without partial rebuilds at round-off (it stays bitwise independent of
   /// the thread count and continues bitwise from checkpoints). 0: off. Not part of checkpoints.
   int partial_rebuild_max = kDefaultPartialRebuildMax;
+  /// Testing aid: the pair loop's first pass takes the exact decision of pair_geometry at every
+  /// step instead of the superset bound from the drift's largest dashpot speed (2 dt max |q|_1).
+  /// Either gives the same bits when that bound holds; a test compares them.
+  bool exact_pair_filter = false;
   static constexpr double kPartialRoom = 0.7;
   /// Partial rebuilds done since the start of this process (statistics; not part of checkpoints).
   std::int64_t partial_rebuilds = 0;
