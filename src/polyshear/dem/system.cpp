@@ -78,6 +78,12 @@ template <int kImm>
 [[gnu::always_inline]] inline __m512d lanes(__m512d a, __m512d b) { return _mm512_maskz_shuffle_f64x2(0xFF, a, b, kImm); }
 [[gnu::always_inline]] inline __m512d vmax(__m512d a, __m512d b) { return _mm512_maskz_max_pd(0xFF, a, b); }
 [[gnu::always_inline]] inline __m512d vmin(__m512d a, __m512d b) { return _mm512_maskz_min_pd(0xFF, a, b); }
+/// near_image_select on eight lanes, the same operations (nhalf = -half): its bits.
+[[gnu::always_inline]] inline __m512d near_image_select8(__m512d d, __m512d L, __m512d half, __m512d nhalf) {
+  const __m512d up = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(d, half, _CMP_GT_OQ), L);
+  const __m512d dn = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(d, nhalf, _CMP_LT_OQ), L);
+  return _mm512_add_pd(_mm512_sub_pd(d, up), dn);
+}
 /// Eight 64-byte records of eight doubles from eight field vectors (r_f: field f of eight
 /// consecutive grains): record g = (r_0[g], ..., r_7[g]) at out + 8 g (64-byte aligned). A
 /// transpose in registers (24 shuffles) instead of 64 scalar loads and stores: the same values.
@@ -249,6 +255,13 @@ struct Top2 {
 inline double dashpot_velocity(double v_half, double half_dt_over_m, double f, double f_old) {
   return v_half + half_dt_over_m * ((1 + kDashpotBeta) * f - kDashpotBeta * f_old);
 }
+#if defined(__AVX512F__)
+/// dashpot_velocity on eight lanes, the same operations: its bits (System::step_impl's drift).
+[[gnu::always_inline]] inline __m512d dashpot_velocity8(__m512d v_half, __m512d half_dt_over_m, __m512d f, __m512d f_old) {
+  const __m512d a = _mm512_mul_pd(_mm512_set1_pd(1 + kDashpotBeta), f), b = _mm512_mul_pd(_mm512_set1_pd(kDashpotBeta), f_old);
+  return _mm512_add_pd(v_half, _mm512_mul_pd(half_dt_over_m, _mm512_sub_pd(a, b)));
+}
+#endif
 
 /// Half kick v += (h/m) f, w += (h/I) t of grains [a, b) (f: f_x, f_y, f_z; t: p.t): element-wise, so it vectorises (restrict
 /// pointers, OpenMP simd) without changing any result. (A separate loop: fused into the drift and
@@ -1494,8 +1507,8 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     // leaves the wrap's fast path; (2) only then, the wrap of every grain of the chunk (for a
     // grain inside the box it changes nothing, as Box::wrap1's fast path); (3) the displacements
     // since the list references and the predicted velocities, element-wise; (4) the packed
-    // records, grain by grain; (5) the two largest displacements and the largest speed, in
-    // grain order.
+    // records; (5) the two largest displacements and the largest speeds (with AVX-512, (3)-(5)
+    // are one pass, below).
     const double wlx = 0.999999 * lx, wly = 0.999999 * ly;
     const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
     const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
@@ -1550,18 +1563,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
       const __m512d vlx = _mm512_set1_pd(lx), vly = _mm512_set1_pd(ly), vlz = _mm512_set1_pd(lzp);
       const __m512d vhx = _mm512_set1_pd(hx), vhy = _mm512_set1_pd(hy), vhz = _mm512_set1_pd(hz);
       const __m512d nhx = _mm512_set1_pd(-hx), nhy = _mm512_set1_pd(-hy), nhz = _mm512_set1_pd(-hz);
-      const __m512d half_step = _mm512_set1_pd(0.5 * step), b1 = _mm512_set1_pd(1 + kDashpotBeta);
-      const __m512d bb = _mm512_set1_pd(kDashpotBeta);
-      // near_image_select: d - (d > half ? L : 0) + (d < -half ? L : 0)
-      auto near = [](__m512d d, __m512d L, __m512d half, __m512d nhalf) {
-        const __m512d up = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(d, half, _CMP_GT_OQ), L);
-        const __m512d dn = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(d, nhalf, _CMP_LT_OQ), L);
-        return _mm512_add_pd(_mm512_sub_pd(d, up), dn);
-      };
-      // dashpot_velocity: v + im ((1 + beta) f - beta f_old)
-      auto dashpot = [&](__m512d v, __m512d im, __m512d f, __m512d fo) {
-        return _mm512_add_pd(v, _mm512_mul_pd(im, _mm512_sub_pd(_mm512_mul_pd(b1, f), _mm512_mul_pd(bb, fo))));
-      };
+      const __m512d half_step = _mm512_set1_pd(0.5 * step);
       auto abs_sum = [](__m512d a, __m512d b, __m512d c) {
         return _mm512_add_pd(_mm512_add_pd(_mm512_abs_pd(a), _mm512_abs_pd(b)), _mm512_abs_pd(c));
       };
@@ -1571,15 +1573,15 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
         const __m512d x = _mm512_loadu_pd(PX + i), y = _mm512_loadu_pd(PY + i), z = _mm512_loadu_pd(PZ + i);
         const __m512d zr = _mm512_loadu_pd(ZR + i);
         const __m512d ex = _mm512_sub_pd(_mm512_sub_pd(x, _mm512_loadu_pd(XR + i)), _mm512_mul_pd(vstrain, zr));
-        const __m512d dx = near(ex, vlx, vhx, nhx);
-        const __m512d dy = near(_mm512_sub_pd(y, _mm512_loadu_pd(YR + i)), vly, vhy, nhy);
-        const __m512d dz = near(_mm512_sub_pd(z, zr), vlz, vhz, nhz);
+        const __m512d dx = near_image_select8(ex, vlx, vhx, nhx);
+        const __m512d dy = near_image_select8(_mm512_sub_pd(y, _mm512_loadu_pd(YR + i)), vly, vhy, nhy);
+        const __m512d dz = near_image_select8(_mm512_sub_pd(z, zr), vlz, vhz, nhz);
         const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
         const __m512d im = _mm512_mul_pd(half_step, _mm512_loadu_pd(IM + i));
         const __m512d vx = _mm512_loadu_pd(VX + i), vy = _mm512_loadu_pd(VY + i), vz = _mm512_loadu_pd(VZ + i);
-        const __m512d qx = dashpot(vx, im, _mm512_loadu_pd(FX + i), _mm512_loadu_pd(OX + i));
-        const __m512d qy = dashpot(vy, im, _mm512_loadu_pd(FY + i), _mm512_loadu_pd(OY + i));
-        const __m512d qz = dashpot(vz, im, _mm512_loadu_pd(FZ + i), _mm512_loadu_pd(OZ + i));
+        const __m512d qx = dashpot_velocity8(vx, im, _mm512_loadu_pd(FX + i), _mm512_loadu_pd(OX + i));
+        const __m512d qy = dashpot_velocity8(vy, im, _mm512_loadu_pd(FY + i), _mm512_loadu_pd(OY + i));
+        const __m512d qz = dashpot_velocity8(vz, im, _mm512_loadu_pd(FZ + i), _mm512_loadu_pd(OZ + i));
         store_records8(&PK[i].x, x, y, z, _mm512_loadu_pd(RA + i), qx, qy, qz, zero);
         store_records8(&PV[i].vx, vx, vy, vz, _mm512_loadu_pd(WX + i), _mm512_loadu_pd(WY + i),
                        _mm512_loadu_pd(WZ + i), zero, zero);
