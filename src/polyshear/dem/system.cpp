@@ -299,7 +299,7 @@ struct PairEval {
 
 /// The kept pairs of a batch between the stages of the pair loop (System::pair_block): their
 /// kinematics, history and results (ContactBatch), the radius of j and, for a cross pair, its
-/// receiving entry (-1 otherwise).
+/// receiving slot (-1 otherwise).
 struct Staged : ContactBatch {
   alignas(64) double rj[kContactBatch];
   alignas(64) int entry[kContactBatch];
@@ -601,8 +601,8 @@ bool System::partial_rebuild() {
     pairs_.start[i] += static_cast<int>(u);
   }
   // The pair loop's blocks stay valid when no new pair crosses a block boundary (the usual case
-  // with one new pair: ~7 % of the pairs cross at 20000 grains on two threads): the row of every
-  // pair and the cross pairs' pair indices move with the insertions, the rest is unchanged
+  // with one new pair: ~7 % of the pairs cross at 20000 grains): the row of every pair moves with
+  // the insertions, the cross pairs (numbered in pair order) and the rest are unchanged
   // (update_blocks remakes every structure: 0.6 ms at 20000 grains; twelfth session).
   bool keep = blk_threads_ > 0 && blk_.size() >= 2 && pair_i_.size() == np;
   for (std::size_t u = 0; keep && u < na; ++u) {
@@ -613,8 +613,6 @@ bool System::partial_rebuild() {
   if (keep) {
     make_room(pair_i_, 1), shift(pair_i_, 1);
     for (std::size_t u = 0; u < na; ++u) pair_i_[at[u] + u] = add[u].first;
-    for (CrossIn& x : xin_)
-      x.k += static_cast<int>(std::upper_bound(at.begin(), at.end(), static_cast<std::size_t>(x.k)) - at.begin());
     for (auto& c : cand_) c.resize(c.size() + na);
   } else {
     blk_threads_ = -1;
@@ -792,134 +790,56 @@ bool System::refresh_wall_candidates() {
   return true;
 }
 
+std::size_t System::block_split(std::size_t n) {
+  // Block 0's rows hold every cross pair (the half list stores a pair in the row of its lower
+  // slot), and a cross pair costs block 0's thread ~2.3 listed pairs (kept whatever its
+  // distance, j read from a ghost), so block 0 gets fewer grains; the second half kick and the
+  // drift are then longer on block 1's thread. The fraction alpha of the grains in block 0 that
+  // gave the shortest two-thread step on the Lees-Edwards benchmark (fourteenth session,
+  // docs/performance.md): 0.40-0.41 at 5000 grains, 0.41-0.42 at 20000. Beyond 20000 the cross
+  // pairs' share falls as the cuts' area over the volume, n^(-1/3), and alpha rises towards 0.5
+  // with it. A model of the balance only: any split gives correct forces, but the split is part
+  // of the canonical order (the bits), so it depends on n alone.
+  const double big = static_cast<double>(std::max<std::size_t>(n, 20000));
+  const double alpha = 0.5 - 0.09 * std::cbrt(20000.0 / big);
+  const auto chunks = static_cast<std::size_t>(std::llround(alpha * static_cast<double>(n) / static_cast<double>(kChunk)));
+  return std::min(std::max<std::size_t>(chunks, 1) * kChunk, n);
+}
+
 void System::update_blocks(int nt) {
   if (blk_threads_ == nt) return;
   const std::size_t n = p.size(), np = pairs_.size();
-  const std::size_t nb = static_cast<std::size_t>(std::max(nt, 1));
-  blk_.assign(nb + 1, n);
-  blk_[0] = 0;
-  // Boundaries at chunk starts, about equal cost per block of the step's part after the mid-step
-  // barrier (the pair forces and the second half kick): its rows' pairs, the cross pairs it
-  // receives (evaluated twice, see pair_block) and 0.15 pair per grain (the kick: 1.8 ns per
-  // grain against 13.5 ns per listed pair at 20000 grains, one thread). The drift before the
-  // barrier is not balanced: the wall time of the two phases is max(drift) + max(tail), and a
-  // grain moved between blocks shifts less drift (~7 ns) than tail (~25 ns), so the tail's
-  // balance gives the shorter step (twelfth session: 2 threads at 20000 grains, 25.9-26.2 ->
-  // 25.0-25.3 ns per particle-step against a balance of the whole step). In fused steps (run())
-  // the tail holds the next step's drift too, and the measured busy times (below) balance it.
-  // (A model weight of 0.4-0.9 for fused steps was within 2 % of 0.15.)
-  // X[m]: pairs crossing the chunk boundary m kChunk (i < m kChunk <= j).
-  const std::size_t nc = (n + kChunk - 1) / kChunk;
-  std::vector<double> X(nc + 2, 0.0);
-  if (nb > 1) {
-    for (std::size_t i = 0; i < n; ++i)
-      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
-        const std::size_t lo = i / kChunk + 1, hi = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]) / kChunk;
-        if (lo <= hi) X[lo] += 1, X[hi + 1] -= 1;
-      }
-    for (std::size_t m = 1; m < X.size(); ++m) X[m] += X[m - 1];
-  }
-  auto F = [&](std::size_t c) { return static_cast<double>(pairs_.start[c]) + 0.15 * static_cast<double>(c); };
-  auto cost = [&](std::size_t a, std::size_t e) { return F(e) - F(a) + X[a / kChunk]; };
-  // Shares of the modelled cost: equal at first; then, at every rebuild, each block's share scaled
-  // by (mean busy time / its busy time)^(1/2) since the last split (damped; ratio clamped to
-  // [0.8, 1.25] per rebuild), so that a model that under-counts one block's work (its contacts,
-  // its grains) is corrected by the measured time. Any split into whole chunks gives the same
-  // bits (pair_block), so the results stay independent of the timing.
-  if (blk_share_.size() != nb) blk_share_.assign(nb, 1.0 / static_cast<double>(nb));
-  else if (nb > 1 && slots_.size() == nb) {
-    double mean = 0;
-    bool all = true;
-    for (const ThreadSlot& s : slots_) mean += s.busy / static_cast<double>(nb), all = all && s.busy > 0;
-    if (all) {
-      double sum = 0;
-      for (std::size_t b = 0; b < nb; ++b)
-        sum += blk_share_[b] *= std::clamp(std::sqrt(mean / slots_[b].busy), 0.8, 1.25);
-      for (double& v : blk_share_) v = std::clamp(v / sum, 0.25 / static_cast<double>(nb), 4.0 / static_cast<double>(nb));
-      sum = 0;
-      for (double v : blk_share_) sum += v;
-      for (double& v : blk_share_) v /= sum;
+  // The blocks of the canonical order (pair_block): [0, P) and [P, n) from 512 grains on, for
+  // every thread count (one thread runs both), so that the threads give the one-thread bits.
+  blk_.assign(1, 0);
+  if (blocks_for(n) > 1 && block_split(n) < n) blk_.push_back(block_split(n));
+  blk_.push_back(n);
+  // Cross pairs (row in block 0, j in block 1): their j's, each once, are the receiving slots
+  // (xo_[j - P]; -1 for the other grains of block 1), in the order in which block 0's pair loop
+  // first reads them, so that it reads the ghosts as one stream (in slot order they cost ~50 ns
+  // of misses per cross pair on two threads: fourteenth session).
+  xo_.clear(), rx_.clear();
+  if (blk_.size() == 3) {
+    const std::size_t P = blk_[1];
+    xo_.assign(n - P, -1);
+    for (int k = pairs_.start[0]; k < pairs_.start[P]; ++k) {
+      const auto j = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]);
+      if (j < P) continue;
+      int& s = xo_[j - P];
+      if (s < 0) s = static_cast<int>(rx_.size()), rx_.push_back(static_cast<int>(j));
     }
   }
-  double rest = 1;  // the shares of blocks b .. nb-1
-  for (std::size_t b = 1; b < nb; ++b) {
-    const std::size_t a = blk_[b - 1];
-    const double mine = blk_share_[b - 1];
-    rest -= mine;
-    std::size_t c = a;
-    // The first chunk boundary from which this block costs at least its share of the rest.
-    while (c < n && cost(a, c) * rest < cost(c, n) * mine) c = std::min(c + kChunk, n);
-    blk_[b] = c;
-  }
-  // Cross pairs (j beyond the block of row i), numbered q in pair order; the receiving side's
-  // list sorted by (j, k), split by the block of j.
-  xq_start_.assign(nb + 1, 0);
-  xin_.clear();
-  std::size_t q = 0;
-  for (std::size_t b = 0; b < nb; ++b) {
-    xq_start_[b] = q;
-    for (std::size_t i = blk_[b]; i < blk_[b + 1]; ++i)
-      for (int k = pairs_.start[i]; k < pairs_.start[i + 1]; ++k) {
-        const int j = pairs_.j[static_cast<std::size_t>(k)];
-        if (static_cast<std::size_t>(j) >= blk_[b + 1]) xin_.push_back({j, k, static_cast<int>(i), static_cast<int>(q++), 0, pair_cn_[static_cast<std::size_t>(k)]});
-      }
-  }
-  xq_start_[nb] = q;
-  std::sort(xin_.begin(), xin_.end(), [](const CrossIn& a, const CrossIn& b) { return a.m != b.m ? a.m < b.m : a.k < b.k; });
-  xin_start_.assign(nb + 1, xin_.size());
-  for (std::size_t b = nb, e = xin_.size(); b-- > 0;) {
-    while (e > 0 && static_cast<std::size_t>(xin_[e - 1].m) >= blk_[b]) --e;
-    xin_start_[b] = e;
-  }
-  // Ghosts: every block's foreign grains (the j of its rows' cross pairs, then the i of the cross
-  // pairs it receives), each once, in the order the pair loop reads them; xo_[q]: the ghost slot
-  // of j and the receiving entry of cross pair q.
-  xo_.assign(q, {0, 0});
-  for (std::size_t e = 0; e < xin_.size(); ++e) xo_[static_cast<std::size_t>(xin_[e].q)].entry = static_cast<int>(e);
-  imp_.assign(nb, {});
-  ghost_[0].resize(nb), ghost_[1].resize(nb);
-  std::vector<int> slot(n, -1);
-  for (std::size_t b = 0; b < nb; ++b) {
-    auto& imp = imp_[b];
-    auto take = [&](int g) {
-      int& s = slot[static_cast<std::size_t>(g)];
-      if (s < 0) s = static_cast<int>(imp.size()), imp.push_back(g);
-      return s;
-    };
-    for (std::size_t c = xq_start_[b]; c < xq_start_[b + 1]; ++c) xo_[c].slot = take(xin_[static_cast<std::size_t>(xo_[c].entry)].m);
-    for (std::size_t e = xin_start_[b]; e < xin_start_[b + 1]; ++e) xin_[e].slot = take(xin_[e].i);
-    for (int g : imp) slot[static_cast<std::size_t>(g)] = -1;
-    ghost_[0][b].resize(imp.size()), ghost_[1][b].resize(imp.size());
-  }
-  // Who copies which ghost (fill_ghosts): every ghost by the block that owns its grain, grouped
-  // by owner block (counting sort; within an owner in (block, slot) order).
-  gcopy_start_.assign(nb + 1, 0);
-  auto owner = [&](int g) {
-    return static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), static_cast<std::size_t>(g)) - blk_.begin()) - 1;
-  };
-  for (std::size_t b = 0; b < nb; ++b)
-    for (int g : imp_[b]) ++gcopy_start_[owner(g) + 1];
-  for (std::size_t b = 0; b < nb; ++b) gcopy_start_[b + 1] += gcopy_start_[b];
-  gcopy_.resize(gcopy_start_[nb]);
-  {
-    std::vector<std::size_t> fill(gcopy_start_.begin(), gcopy_start_.end() - 1);
-    for (std::size_t b = 0; b < nb; ++b)
-      for (std::size_t s = 0; s < imp_[b].size(); ++s) {
-        const int g = imp_[b][s];
-        gcopy_[fill[owner(g)]++] = {static_cast<int>(b), static_cast<int>(s), g};
-      }
-  }
-  // The history the receivers read in the next evaluation (by receiving entry): the current one.
-  if (frictional() && hist_.size() == 3 * np) {
-    xh_[0].resize(3 * q), xh_[1].resize(3 * q);
-    xh_cur_ = 0;
-    for (std::size_t e = 0; e < xin_.size(); ++e)
-      for (int d = 0; d < 3; ++d) xh_[0][3 * e + static_cast<std::size_t>(d)] = hist_[3 * static_cast<std::size_t>(xin_[e].k) + static_cast<std::size_t>(d)];
-  }
+  xacc_.assign(6 * rx_.size(), 0.0);
+  // Ghosts: with two threads block 0's pair loop reads the receiving grains from copies that the
+  // thread of block 1 writes after its drift (one contiguous stream instead of lines another core
+  // has just written).
+  ghosts_on_ = nt > 1 && !rx_.empty();
+  for (auto& g : ghost_) g.resize(ghosts_on_ ? rx_.size() : 0);
   // Candidate buffers of the pair loop (pair_block): the most pairs of any chunk of rows.
   std::size_t most = 0;
   for (std::size_t c0 = 0; c0 < n; c0 += kChunk)
     most = std::max(most, static_cast<std::size_t>(pairs_.start[std::min(c0 + kChunk, n)] - pairs_.start[c0]));
+  const std::size_t nb = blk_.size() - 1;
   cand_.resize(nb);
   pair_i_.resize(np);
   for (std::size_t i = 0; i < n; ++i)
@@ -929,6 +849,18 @@ void System::update_blocks(int nt) {
   blk_threads_ = nt;
 }
 
+void System::add_cross() {
+  double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
+  double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
+  const double* const XA = xacc_.data();
+  for (std::size_t r = 0; r < rx_.size(); ++r) {
+    const auto m = static_cast<std::size_t>(rx_[r]);
+    const double* const a = XA + 6 * r;
+    FX[m] += a[0], FY[m] += a[1], FZ[m] += a[2];
+    TX[m] += a[3], TY[m] += a[4], TZ[m] += a[5];
+  }
+}
+
 Team* System::team_for(std::size_t n) {
   if (!team_ || team_->size() != n) team_ = std::make_shared<Team>(n);
   return team_.get();
@@ -936,8 +868,8 @@ Team* System::team_for(std::size_t n) {
 
 int System::threads_for(std::size_t n) const {
 #ifdef POLYSHEAR_HAVE_OPENMP
-  if (n < 512) return 1;
-  return threads > 0 ? threads : omp_get_max_threads();
+  // One thread per block of the canonical order (pair_block): at most kBlocks.
+  return std::min(blocks_for(n), threads > 0 ? threads : omp_get_max_threads());
 #else
   (void)n;
   return 1;
@@ -977,9 +909,10 @@ void System::compute_forces(const Law& law) {
   const int nt = threads_for(n);
   update_blocks(nt);
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
-  if (nt > 1) fill_ghosts(0, 1, gh_cur_);
+  fill_ghosts(0, 1, gh_cur_);
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
   for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b, HUGE_VAL);
+  add_cross();
   finish_pairs();
   timing.pairs += seconds(t_start, Clock::now());
   wall_forces(law, vmax1);
@@ -989,20 +922,22 @@ template <class Law>
 void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // Canonical order: every grain's force and torque are the sum of its pair terms in increasing
   // pair index, starting from zero (the order of one serial pass over the list that adds each
-  // pair to i and subtracts it from j). The dissipated energy is summed per chunk of kChunk rows
-  // (in pair order) and the chunk sums in chunk order (finish_pairs). Both orders are independent
-  // of the thread count, so every thread count gives the same bits.
+  // pair to i and subtracts it from j), except that a grain of block 1 sums the terms of the
+  // cross pairs apart (below). The dissipated energy is summed per chunk of kChunk rows (in pair
+  // order) and the chunk sums in chunk order (finish_pairs). Both orders are independent of the
+  // thread count, so every thread count gives the same bits.
   //
-  // Threads: the rows are split into blocks (whole chunks, about equal pair counts), one per
-  // thread, and every grain's force and torque are written by the thread of its block only. A
-  // "cross" pair (j beyond the block of its row i) is evaluated twice, from the same inputs, so
-  // with the same bits: by the thread of j's block first (its terms have the smallest pair
-  // indices of j: a prefix of j's sum), and by the thread of i's block in row order, which alone
-  // updates the pair's history, overlap, force and dissipation. The first reads the history of
-  // the pair at the start of the step from xh_ (the row's thread writes the updated one into the
-  // other buffer; swapped in finish_pairs). No thread waits for another within the pair phase,
-  // and no per-pair cache line is written by two threads. With one thread there is a single
-  // block and no cross pair: a plain serial scatter.
+  // The blocks: the rows are split into two blocks at a boundary that depends on the grain count
+  // only (block_split; one block below 512 grains), run one after the other by one thread or one
+  // per thread by two. A grain m of block 1 has two sums: its terms from the pairs of block 1's
+  // rows (in increasing pair index, from zero, in p.f and p.t), and the j-side terms of the
+  // "cross" pairs (row i in block 0, j = m; in increasing pair index, from zero, in xacc_), added
+  // once after both blocks (add_cross). Every cross pair is evaluated once, by block 0's pair
+  // loop, which alone updates its history, overlap, force and dissipation; with two threads it
+  // reads j from the ghosts that block 1's thread copies after its drift. Every grain's force and
+  // torque are written by the thread of its block only (the sums of the cross terms by block 0's,
+  // then added by block 1's after a barrier), and no per-pair cache line is written by two
+  // threads. The order depends on the blocks, never on the thread count: the same bits.
   const std::size_t np = pairs_.size();
   const PackedGrain* const PK = pack_.data();
   const PackedVelocity* const PV = vel_.data();
@@ -1017,15 +952,14 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   double* const PF = pair_f_.data();
   double* const PD = pair_delta_.data();
   double* const HI = Law::kHistory ? hist_.data() : nullptr;
-  const double* const XR = Law::kHistory ? xh_[xh_cur_].data() : nullptr;  // read: step start
-  double* const XW = Law::kHistory ? xh_[1 - xh_cur_].data() : nullptr;     // write: updated
   const double* R = p.radius.data();
   double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
   double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
   double* const CD = chunk_diss_.data();
   const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
-  const Ghost* const GH = ghost_[gh_cur_][b].data();
-  const CrossOut* const XO = xo_.data();
+  const Ghost* const GH = ghosts_on_ ? ghost_[gh_cur_].data() : nullptr;  // (two threads)
+  const int* const XO = xo_.data();
+  double* const XA = xacc_.data();
   // The spring energy 0.5 kt |h|^2 a contact's tangential history holds (J). When the contact
   // opens the model drops the spring, so that energy is booked as dissipated (a released contact
   // can still hold a stretched spring: the dashpot's tensile force keeps the Coulomb cap open).
@@ -1052,37 +986,10 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   std::fill(FX + b0, FX + b1, 0.0), std::fill(FY + b0, FY + b1, 0.0), std::fill(FZ + b0, FZ + b1, 0.0);
   std::fill(TX + b0, TX + b1, 0.0), std::fill(TY + b0, TY + b1, 0.0), std::fill(TZ + b0, TZ + b1, 0.0);
   Staged st{};  // zeroed: the law reads every lane of a batch (other kinds keep their values)
-  // The j side of the cross pairs into this block (pairs of earlier blocks' rows, increasing k),
-  // in batches as the rows below: the geometry of every entry, the contact law on the batch
-  // (Law::evaluate_batch, evaluate()'s bits in every lane: the bits of the row thread's
-  // evaluation of the same pair), then the sums onto m in entry order.
-  for (std::size_t e0 = xin_start_[b], e_end = xin_start_[b + 1]; e0 < e_end; e0 += kBatch) {
-    const std::size_t nbt = std::min(e_end - e0, kBatch);
-    for (std::size_t c = 0; c < nbt; ++c) {
-      const CrossIn& x = xin_[e0 + c];
-      const auto m = static_cast<std::size_t>(x.m);
-      const Ghost& gi = GH[x.slot];
-      ContactKinematics ck;
-      PairEval o;
-      pair_geometry(g, gi.g, PK[m], gi.v, PV[m], x.cn, ck, o);
-      st.stage(c, o, ck, Law::kHistory ? XR + 3 * (e0 + c) : nullptr);
-    }
-    law.evaluate_batch(st, nbt, g.dt);
-    for (std::size_t c = 0; c < nbt; ++c) {
-      const int kind = st.kind[c];
-      if (kind == 0) continue;
-      const auto m = static_cast<std::size_t>(xin_[e0 + c].m);
-      FX[m] -= st.fx[c], FY[m] -= st.fy[c], FZ[m] -= st.fz[c];
-      if constexpr (Law::kHistory) {
-        if (kind == 2) {
-          const double aj = R[m] - 0.5 * st.delta[c];
-          TX[m] += aj * st.cx[c], TY[m] += aj * st.cy[c], TZ[m] += aj * st.cz[c];
-        }
-      }
-    }
-  }
+  // The sums of the cross terms (block 0 makes them all).
+  if (b == 0) std::fill(xacc_.begin(), xacc_.end(), 0.0);
   std::size_t my_fail = np;
-  // The rows, in two compiled variants: with cross pairs (threads) and without (one block).
+  // The rows, in two compiled variants: with cross pairs (block 0) and without.
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
   // pairs that can do anything in this step: those within the exact reach test of pair_geometry (the
   // same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz and cross pairs
@@ -1092,7 +999,6 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   Cand* const CA = cand_[b].data();
   auto rows = [&](auto cross_pairs) {
     constexpr bool kCross = decltype(cross_pairs)::value;
-    std::size_t xq = xq_start_[b];  // cross pairs of this block's rows, in pair order
     const double reach_tol = 1 + 1e-9, sup_tol = 1 + 1e-6;
     const bool sup = reach_extra < HUGE_VAL;
     for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
@@ -1104,7 +1010,9 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       const double pz = g.pz ? 1.0 : 0.0, hlx = g.hlx, hly = g.hly, hlz = g.hlz;
       const double lx = g.lx, ly = g.ly, lzp = g.lz * pz, gdt = g.dt;
       const bool le = g.le;
-      const int lim = kCross ? static_cast<int>(b1) : INT_MAX;  // j >= lim: a cross pair
+      // j >= lim: a cross pair that the first pass keeps whatever its distance (two threads: j's
+      // record is the other thread's; with one thread the record is read as any other).
+      const int lim = kCross && GH ? static_cast<int>(b1) : INT_MAX;
       for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
         int KF[kSlice];
@@ -1174,14 +1082,14 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
           const auto i = static_cast<std::size_t>(CA[c0b + c].i);
           const auto j = static_cast<std::size_t>(PJ[k]);
           const bool cross = kCross && j >= b1;
-          const Ghost* const gj = cross ? &GH[XO[xq].slot] : nullptr;
-          B.entry[c] = cross ? XO[xq].entry : -1;
-          if (cross) ++xq;
-          const PackedGrain& pj = cross ? gj->g : PK[j];
+          const int r = cross ? XO[j - b1] : -1;
+          B.entry[c] = r;
+          const Ghost* const gj = cross && GH ? &GH[r] : nullptr;
+          const PackedGrain& pj = gj ? gj->g : PK[j];
           B.rj[c] = pj.r;
           ContactKinematics ck;
           PairEval o;
-          pair_geometry(g, PK[i], pj, PV[i], cross ? gj->v : PV[j], CN[k], ck, o);
+          pair_geometry(g, PK[i], pj, PV[i], gj ? gj->v : PV[j], CN[k], ck, o);
           B.stage(c, o, ck, Law::kHistory ? HI + 3 * k : nullptr);
         }
         law.evaluate_batch(B, nbt, g.dt);
@@ -1200,7 +1108,9 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
             // just opened (kind 1 after a contact).
             part += kind == 1 && PD[k] > 0 ? B.diss[c] + released(k) : B.diss[c];
             FX[i] += fx, FY[i] += fy, FZ[i] += fz;
+            double* const xa = cross ? XA + 6 * B.entry[c] : nullptr;
             if (!cross) FX[j] -= fx, FY[j] -= fy, FZ[j] -= fz;
+            else xa[0] -= fx, xa[1] -= fy, xa[2] -= fz;
             PF[3 * k] = fx, PF[3 * k + 1] = fy, PF[3 * k + 2] = fz;
             if (kind == 1) {
               PD[k] = -1;  // marks a force without contact (reduced, never exported)
@@ -1214,18 +1124,11 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
                 const double cx = B.cx[c], cy = B.cy[c], cz = B.cz[c];
                 const double ai = ri - 0.5 * delta;
                 TX[i] += ai * cx, TY[i] += ai * cy, TZ[i] += ai * cz;
-                if (!cross) {
-                  const double aj = R[j] - 0.5 * delta;
-                  TX[j] += aj * cx, TY[j] += aj * cy, TZ[j] += aj * cz;
-                }
+                const double aj = R[j] - 0.5 * delta;
+                if (!cross) TX[j] += aj * cx, TY[j] += aj * cy, TZ[j] += aj * cz;
+                else xa[3] += aj * cx, xa[4] += aj * cy, xa[5] += aj * cz;
               }
               if (delta > kMaxOverlapFraction * std::min(ri, B.rj[c])) my_fail = std::min(my_fail, k);
-            }
-          }
-          if (cross) {
-            if constexpr (Law::kHistory) {
-              const std::size_t w = 3 * static_cast<std::size_t>(B.entry[c]);
-              XW[w] = HI[3 * k], XW[w + 1] = HI[3 * k + 1], XW[w + 2] = HI[3 * k + 2];
             }
           }
         }
@@ -1233,30 +1136,29 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       CD[c0 / kChunk] = part;
     }
   };
-  if (xq_start_[b] < xq_start_[b + 1]) rows(std::true_type{});
+  if (b == 0 && !rx_.empty()) rows(std::true_type{});
   else rows(std::false_type{});
   slots_[b].fail = my_fail;
 }
 
 void System::fill_ghosts(std::size_t t, std::size_t team, int buf) {
-  // The ghosts whose grains the blocks of thread t own (gcopy_, by owner block; update_blocks).
-  for (std::size_t ob = t; ob + 1 < gcopy_start_.size(); ob += team)
-    for (std::size_t e = gcopy_start_[ob]; e < gcopy_start_[ob + 1]; ++e) {
-      const GhostCopy& c = gcopy_[e];
-      Ghost& gh = ghost_[buf][static_cast<std::size_t>(c.b)][static_cast<std::size_t>(c.s)];
+  if (!ghosts_on_ || t != 1 % team) return;  // (the thread of block 1)
+  for (std::size_t r = 0; r < rx_.size(); ++r) {
+    const auto m = static_cast<std::size_t>(rx_[r]);
+    Ghost& gh = ghost_[buf][r];
 #if defined(__SSE2__)
-      // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
-      // normal store would first fetch each of them back (one round trip per line).
-      const auto* src_g = reinterpret_cast<const __m128i*>(&pack_[static_cast<std::size_t>(c.i)]);
-      const auto* src_v = reinterpret_cast<const __m128i*>(&vel_[static_cast<std::size_t>(c.i)]);
-      auto* dst_g = reinterpret_cast<__m128i*>(&gh.g);
-      auto* dst_v = reinterpret_cast<__m128i*>(&gh.v);
-      for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_g + w, _mm_load_si128(src_g + w));
-      for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_v + w, _mm_load_si128(src_v + w));
+    // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
+    // normal store would first fetch each of them back (one round trip per line).
+    const auto* src_g = reinterpret_cast<const __m128i*>(&pack_[m]);
+    const auto* src_v = reinterpret_cast<const __m128i*>(&vel_[m]);
+    auto* dst_g = reinterpret_cast<__m128i*>(&gh.g);
+    auto* dst_v = reinterpret_cast<__m128i*>(&gh.v);
+    for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_g + w, _mm_load_si128(src_g + w));
+    for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_v + w, _mm_load_si128(src_v + w));
 #else
-      gh.g = pack_[static_cast<std::size_t>(c.i)], gh.v = vel_[static_cast<std::size_t>(c.i)];
+    gh.g = pack_[m], gh.v = vel_[m];
 #endif
-    }
+  }
 #if defined(__SSE2__)
   _mm_sfence();  // (before the barrier that publishes the ghosts)
 #endif
@@ -1276,7 +1178,6 @@ void System::finish_pairs() {
     failure_ = m.str();
   }
   for (double d : chunk_diss_) dissipated += d;
-  xh_cur_ = 1 - xh_cur_;  // the histories written in this evaluation are read in the next
 }
 
 template <class Law>
@@ -1422,9 +1323,10 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   const double h = 0.5 * dt;
   const auto t0 = Clock::now();
   // One parallel region per step (threads > 1; docs/performance.md): every thread owns the grains
-  // of its pair-list blocks (update_blocks) for the half kicks, the drift and the pair forces, so
+  // of its pair-list block (update_blocks) for the half kicks, the drift and the pair forces, so
   // the threads meet only after the drift (the list check needs every displacement, the pair
-  // forces every position) and, with walls, around the serial wall loop.
+  // forces every position), after the pair forces (block 1's grains need the sums of the cross
+  // terms that block 0's pair loop makes: add_cross) and, with walls, around the serial wall loop.
   //
   // Half kick and drift, fused with the Verlet-list displacement check. Every grain's
   // displacement u_i is taken relative to the affine flow of the Lees-Edwards strain s since the
@@ -1624,10 +1526,13 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   // fuse_next, chunk by chunk after the scan, the next step's first half kick and drift.
   auto tail = [&](std::size_t t, std::size_t team, double reach_extra) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
-    // Busy time for the block balance (update_blocks). With walls it includes the waits at the
-    // two barriers around the serial wall loop, which evens the measured times (no correction).
-    const auto tb = team > 1 ? Clock::now() : Clock::time_point{};
     for (std::size_t b = t; b < nb2; b += team) pair_block(law, b, reach_extra);
+    // The sums of the cross terms onto the receiving grains, by the thread of block 1 once block
+    // 0's pair loop has made them (the canonical order, pair_block).
+    if (!rx_.empty()) {
+      if (team > 1) sync();
+      if (t == 1 % team) add_cross();
+    }
     if (!walls.empty()) {
       sync();
       if (t == 0) {
@@ -1690,7 +1595,6 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
       for (std::size_t b = t; b < nb2; b += team) name_failure(blk_[b], blk_[b + 1]);
     }
     slots_[t].bad = my_bad;
-    if (team > 1) slots_[t].busy += seconds(tb, Clock::now());
   };
   run([&](std::size_t t) {
     const std::size_t team = tm ? tm->size() : 1;

@@ -100,7 +100,8 @@ class System {
   double dissipated = 0;  ///< energy dissipated by dashpots and sliding since the start (J)
   double wall_work = 0;   ///< work done on the grains by the moving walls since the start (J)
   StepTimes timing;       ///< time split of step() (s), this process only
-  /// Threads of step() (0: the OpenMP default number; systems below 512 grains always run on one):
+  /// Threads of step() (0: the OpenMP default number; at most two, the blocks of the pair loop's
+  /// canonical order; systems below 512 grains always run on one):
   /// a team of persistent worker threads (system.cpp, Team) for the step, OpenMP for the list
   /// build and the initial evaluation. The trajectory is bitwise the same for every value (every
   /// reduction runs in a fixed order). Not part of checkpoints.
@@ -150,8 +151,9 @@ class System {
   void step();
   /// k >= 1 steps: the trajectory of k calls of step(), bit for bit (and the same failures).
   /// Without walls, each step's second half kick and the next step's first half kick and drift
-  /// are one pass over the grains, chunk by chunk, and two threads meet once per step instead of
-  /// twice (twelfth session, docs/performance.md). The state is that of a step only on return.
+  /// are one pass over the grains, chunk by chunk, and two threads meet twice per step instead of
+  /// three times (after the pair forces and after the drift; twelfth and fourteenth sessions,
+  /// docs/performance.md). The state is that of a step only on return.
   void run(std::int64_t k);
 
   /// Active contacts of the current state (pairs in list order, then wall contacts).
@@ -185,10 +187,10 @@ class System {
   /// (HUGE_VAL: none, the exact test).
   template <class Law>
   void pair_block(const Law& law, std::size_t b, double reach_extra);
-  /// After every block's pair_block: the overlap failure, the dissipation sum, the cross history.
+  /// After every block's pair_block: the overlap failure, the dissipation sum.
   void finish_pairs();
-  /// Copies the grains of thread t's blocks into the other blocks' ghosts of buffer buf (team
-  /// threads).
+  /// Copies the receiving grains into the ghosts of buffer buf, on the thread of block 1 (thread
+  /// t of a team of team threads; ghosts_on_).
   void fill_ghosts(std::size_t t, std::size_t team, int buf);
   /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
   template <class Law>
@@ -254,21 +256,20 @@ class System {
   /// Grows the box of grain slot i's chunk to its reference and radius.
   void grow_search_box(std::size_t i);
   std::vector<std::vector<std::pair<int, int>>> pr_found_;  // per thread
-  // Threads (step_impl, pair_block): row blocks (boundaries, multiples of kChunk), one per thread;
-  // the cross pairs (row i in an earlier block than j) numbered q in pair order (xq_start_: the
-  // first q of every block's rows), their receiving side sorted by (m = j, k) and split by the
-  // block of m (xin_start_), and the cross pairs' history at the start of the evaluation (xh_
-  // [xh_cur_], 3 per q; the other buffer receives the updated one); dissipation per row chunk.
+  // The pair loop's blocks (step_impl, pair_block; update_blocks): kBlocks row blocks
+  // (boundaries blk_, multiples of kChunk, a function of the grain count only: block_split), one per
+  // thread; the cross pairs (row i in block 0, j in block 1): xo_[j - blk_[1]] the receiving slot
+  // of j, rx_ the receiving grains (slot order), xacc_ their sums of the cross pairs' terms
+  // (force, torque: 6 per slot); dissipation per row chunk.
   static constexpr std::size_t kChunk = 256;
-  struct CrossIn {
-    int m, k, i, q;  // grain of the block, pair, row grain, cross index
-    int slot;        // ghost slot of i in the block's ghosts
-    double cn;       // the pair's c_n (a copy: pair_cn_[k] lies in the row thread's part of the list)
-  };
-  struct CrossOut {
-    int slot;   // ghost slot of j in the row block's ghosts
-    int entry;  // index of the receiving entry in xin_ (the history buffer's slot)
-  };
+  /// The blocks of the canonical order (pair_block): two for every thread count from 512 grains
+  /// on, one below (a third thread would have no block: threads_for).
+  static constexpr int kBlocks = 2;
+  static int blocks_for(std::size_t n) { return n < 512 ? 1 : kBlocks; }
+  /// The first slot of block 1 (a multiple of kChunk): about equal pair work per block, from a
+  /// model of the cross pairs' share at n grains (update_blocks). A function of n only, so that
+  /// full and partial rebuilds, checkpoints and every thread count give the same blocks.
+  static std::size_t block_split(std::size_t n);
   /// A grain of another block as a block's pair loop reads it (copied by its owner after the
   /// drift, so that the pair loops read other threads' grains as one contiguous stream).
   struct alignas(64) Ghost {
@@ -287,31 +288,24 @@ class System {
     DriftResult drift;
     std::size_t fail = 0;         // first pair with a too large overlap (np: none)
     int bad = 0;                  // a non-finite state or a grain through a wall
-    double busy = 0;              // seconds since update_blocks after the mid-step barrier (pairs, kick)
   };
   std::vector<std::size_t> blk_;
-  // Threads: every block's share of the modelled cost (update_blocks), corrected at every rebuild
-  // by the measured busy time of the blocks (load balance; the results do not depend on the split).
-  std::vector<double> blk_share_;
-  std::vector<std::size_t> xq_start_, xin_start_;
-  std::vector<CrossIn> xin_;
-  std::vector<CrossOut> xo_;               // per cross pair q
-  std::vector<std::vector<int>> imp_;      // per block: its ghosts' grains (slot order)
-  // Per block: its ghosts, in two buffers: the pair loop reads gh_cur_, a fused step's tail
-  // fills the other for the next step (another thread may still read this step's).
-  std::vector<std::vector<Ghost>> ghost_[2];
+  std::vector<int> xo_;      // per grain m of block 1: its receiving slot (-1: none)
+  std::vector<int> rx_;      // per receiving slot: the grain (in the order block 0 reads them)
+  std::vector<double> xacc_;  // per receiving slot: the sums of its cross terms (fx fy fz tx ty tz)
+  /// After the pair loops of both blocks: every receiving grain's force and torque += its sums of
+  /// the cross terms (one addition each: the canonical order, pair_block).
+  void add_cross();
+  // Threads: the receiving grains as block 0's pair loop reads them (ghosts_on_: two threads),
+  // in two buffers: the pair loop reads gh_cur_, a fused step's tail fills the other for the
+  // next step (the first buffer's reader may still be in this step's pair loop).
+  bool ghosts_on_ = false;
+  std::vector<Ghost> ghost_[2];
   int gh_cur_ = 0;
   // A fused step's tail (step_impl, fuse_next): the next step's drift results per thread, and
   // the first culprit of a failed scan per thread (grain slot, message).
   std::vector<DriftResult> next_drift_;
   std::vector<std::pair<std::size_t, std::string>> fused_fail_;
-  struct GhostCopy {
-    int b, s, i;  // block, its ghost slot, the grain
-  };
-  std::vector<GhostCopy> gcopy_;           // every ghost, grouped by the block owning its grain
-  std::vector<std::size_t> gcopy_start_;   // per owner block: its range in gcopy_
-  std::vector<double> xh_[2];
-  int xh_cur_ = 0;
   std::vector<ThreadSlot> slots_;
   struct Cand {
     int k, i;  // pair, row grain
