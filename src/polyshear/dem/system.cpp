@@ -1027,8 +1027,8 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
           const double dz = near_image_select(dzr, lzp, hlz);
           return dx * dx + dy * dy + dz * dz;
         };
-        auto always = [&](int kk, int j, double dzr) {
-          return (PD[kk] != 0) | (le & ((dzr > hlz) | (dzr < -hlz))) | (j >= lim);
+        auto always = [&](int kk, double dzr) {
+          return (PD[kk] != 0) | (le & ((dzr > hlz) | (dzr < -hlz)));
         };
         // In a step (sup): a superset of the exact decision without the velocities (4 of its 7
         // gathered fields): dt |dv|_1 <= reach_extra for every pair, and the tolerance 1e-6
@@ -1036,8 +1036,11 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
         // the exact decision: sup is false). A pair
         // kept by it that the exact test would drop gives kind 0 in the geometry stage with
         // nothing to clear (PD == 0): the same bits. Otherwise the exact decision.
-        auto decide = [&](auto superset) {
+        // (kKeep: cross pairs kept whatever their distance, with two threads; a compiled
+        // variant, so that the one-thread loop carries no test of it: 1-4 % of a step.)
+        auto decide = [&](auto superset, auto keep_cross) {
           constexpr bool kSup = decltype(superset)::value;
+          constexpr bool kKeep = kCross && decltype(keep_cross)::value;
 #pragma omp simd
           for (int kk = s0; kk < s1; ++kk) {
             // (A cross pair is kept whatever its distance, and its j belongs to another thread's
@@ -1045,7 +1048,8 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
             // that no line of another thread's records is read here.)
             const int j = PJ[kk];
             const PackedGrain& pi = PK[PI[kk]];
-            const PackedGrain& pj = PK[kCross && j >= lim ? PI[kk] : j];
+            const bool xk = kKeep && j >= lim;
+            const PackedGrain& pj = PK[xk ? PI[kk] : j];
             double dzr;
             const double r2 = dist2(pi, pj, dzr);
             bool near;
@@ -1057,11 +1061,16 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
               const double reach = pi.r + pj.r + gdt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
               near = !(r2 > reach * reach * reach_tol);
             }
-            KF[kk - s0] = (near | always(kk, j, dzr)) ? 1 : 0;
+            KF[kk - s0] = (near | always(kk, dzr) | xk) ? 1 : 0;
           }
         };
-        if (sup) decide(std::true_type{});
-        else decide(std::false_type{});
+        if (GH) {
+          if (sup) decide(std::true_type{}, std::true_type{});
+          else decide(std::false_type{}, std::true_type{});
+        } else {
+          if (sup) decide(std::true_type{}, std::false_type{});
+          else decide(std::false_type{}, std::false_type{});
+        }
         for (int kk = s0; kk < s1; ++kk) {
           CA[nc] = {kk, PI[kk]};
           nc += static_cast<std::size_t>(KF[kk - s0]);
