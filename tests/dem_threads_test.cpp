@@ -285,3 +285,65 @@ TEST_SUITE("unit/dem") {
     CHECK(same_state(one, back));
   }
 }
+
+namespace {
+// 10 x 10 x 8 grains at rest on a 6 mm lattice in a periodic box, radii in [2.8, 3.4] mm: about
+// half the lattice neighbours overlap (by at most 0.8 mm), none by half a radius. Elastic (e_n = 1:
+// no dashpot, so no pair acts without touching), frictional.
+System packed_at_rest(int threads, std::uint64_t seed) {
+  Rng rng(seed);
+  const double a = 0.006, L = 10 * a;
+  System s;
+  s.box = Box{L, L, 8 * a, true};
+  s.params = ContactParams{1e4, 1.0, 2.0 / 7.0, 0.3};
+  for (int iz = 0; iz < 8; ++iz)
+    for (int iy = 0; iy < 10; ++iy)
+      for (int ix = 0; ix < 10; ++ix)
+        s.p.add((ix + 0.5) * a, (iy + 0.5) * a, (iz + 0.5) * a, 0.0028 + 0.0006 * rng.uniform(), 2500);
+  const double m_min = 2500 * 4.0 / 3.0 * 3.14159 * 0.0028 * 0.0028 * 0.0028;
+  s.dt = 0.02 * contact_time(s.params.kn, 0.5 * m_min, 0.5);
+  s.skin = 0.0002;
+  s.threads = threads;
+  s.initialise();
+  return s;
+}
+}  // namespace
+
+TEST_SUITE("unit/dem") {
+  TEST_CASE("blocks: every grain's force is the sum of its contact forces, cross pairs included once (1 and 2 threads)") {
+    // The pair loop's canonical order sums a grain's cross pairs (row in the block before) apart
+    // and adds them once (system.cpp, pair_block). A sum left out, added twice or onto another
+    // grain moves a force by a contact force (~1e-2 N here); the reordering of the sums moves it
+    // by round-off (1e-12 relative). Without a dashpot no pair acts without touching, so
+    // contacts() holds every pair force.
+    const std::vector<std::size_t> bounds = System::block_bounds(800);
+    REQUIRE(bounds.size() == 2);
+    for (int threads : {1, 2}) {
+      System s = packed_at_rest(threads, 5);
+      for (int step = 0; step <= 3; ++step) {
+        if (step > 0) s.step();
+        const ContactSet c = s.contacts();
+        const std::size_t n = s.p.size();
+        std::vector<double> f(3 * n, 0.0);
+        double fmax = 0;
+        std::size_t across[2] = {0, 0};  // contacts across the first and the second boundary
+        for (std::size_t k = 0; k < c.size(); ++k) {
+          const auto i = static_cast<std::size_t>(c.i[k]), j = static_cast<std::size_t>(c.j[k]);
+          const double fk[3] = {c.fx[k], c.fy[k], c.fz[k]};
+          for (int d = 0; d < 3; ++d) f[3 * i + d] += fk[d], f[3 * j + d] -= fk[d];
+          fmax = std::max(fmax, std::abs(fk[0]) + std::abs(fk[1]) + std::abs(fk[2]));
+          for (int b = 0; b < 2; ++b) across[b] += (i < bounds[b] && j >= bounds[b]) ? 1 : 0;
+        }
+        REQUIRE(c.size() > 1000);
+        CHECK(across[0] > 20);
+        CHECK(across[1] > 20);
+        double err = 0;
+        for (std::size_t i = 0; i < n; ++i)
+          err = std::max({err, std::abs(s.p.fx[i] - f[3 * i]), std::abs(s.p.fy[i] - f[3 * i + 1]), std::abs(s.p.fz[i] - f[3 * i + 2])});
+        CAPTURE(threads);
+        CAPTURE(step);
+        CHECK(err <= 1e-12 * fmax * 12);
+      }
+    }
+  }
+}

@@ -1,6 +1,7 @@
 #include "polyshear/dem/neighbor.h"
 
 #include <algorithm>
+#include <tuple>
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -110,12 +111,16 @@ std::vector<int> spatial_order(const Particles& p, const Box& box) {
   const auto coord = [iw](double v) {
     return static_cast<std::uint64_t>(std::clamp(std::floor(v * iw), 0.0, 2097151.0));
   };
-  std::vector<std::pair<std::uint64_t, int>> key(n);
+  // The z quarter first (System::block_bounds: the blocks of the pair loop are then slabs in z),
+  // then the Morton code.
+  const double iq = 4.0 / zspan;
+  std::vector<std::tuple<int, std::uint64_t, int>> key(n);
   for (std::size_t i = 0; i < n; ++i)
-    key[i] = {spread3(coord(p.x[i])) | spread3(coord(p.y[i])) << 1 | spread3(coord(p.z[i] - zlo)) << 2,
+    key[i] = {static_cast<int>(std::clamp(std::floor((p.z[i] - zlo) * iq), 0.0, 3.0)),
+              spread3(coord(p.x[i])) | spread3(coord(p.y[i])) << 1 | spread3(coord(p.z[i] - zlo)) << 2,
               static_cast<int>(i)};
-  std::sort(key.begin(), key.end());  // by code, then by current index
-  for (std::size_t s = 0; s < n; ++s) perm[s] = key[s].second;
+  std::sort(key.begin(), key.end());  // by quarter, code, then current index
+  for (std::size_t s = 0; s < n; ++s) perm[s] = std::get<2>(key[s]);
   return perm;
 }
 

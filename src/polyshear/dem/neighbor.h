@@ -38,9 +38,10 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
                  const TeamRun* run = nullptr);
 
 /// Spatial order of the grains (storage sorting, issue 4): a permutation perm with perm[s] = the
-/// current index of the grain that goes to slot s, in the Morton (Z-order) sequence of a grid of
-/// cells of about one grain volume each over the box (z over the grains' range when z is not
-/// periodic); ties keep the current order. A pure function of the positions.
+/// current index of the grain that goes to slot s: by quarter of the box in z (so that the pair
+/// loop's blocks, System::block_bounds, are slabs in z), then in the Morton (Z-order) sequence of
+/// a grid of cells of about one grain volume each over the box (z over the grains' range when z
+/// is not periodic); ties keep the current order. A pure function of the positions.
 std::vector<int> spatial_order(const Particles& p, const Box& box);
 
 /// O(N^2) reference: every pair with gap < skin (minimum image). For tests.

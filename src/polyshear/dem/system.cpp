@@ -790,56 +790,65 @@ bool System::refresh_wall_candidates() {
   return true;
 }
 
-std::size_t System::block_split(std::size_t n) {
-  // Block 0's rows hold every cross pair (the half list stores a pair in the row of its lower
-  // slot), and a cross pair costs block 0's thread ~2.3 listed pairs (kept whatever its
-  // distance, j read from a ghost), so block 0 gets fewer grains; the second half kick and the
-  // drift are then longer on block 1's thread. The fraction alpha of the grains in block 0 that
-  // gave the shortest two-thread step on the Lees-Edwards benchmark (fourteenth session,
-  // docs/performance.md): 0.40-0.41 at 5000 grains, 0.41-0.42 at 20000. Beyond 20000 the cross
-  // pairs' share falls as the cuts' area over the volume, n^(-1/3), and alpha rises towards 0.5
-  // with it. A model of the balance only: any split gives correct forces, but the split is part
-  // of the canonical order (the bits), so it depends on n alone.
-  const double big = static_cast<double>(std::max<std::size_t>(n, 20000));
-  const double alpha = 0.5 - 0.09 * std::cbrt(20000.0 / big);
-  const auto chunks = static_cast<std::size_t>(std::llround(alpha * static_cast<double>(n) / static_cast<double>(kChunk)));
-  return std::min(std::max<std::size_t>(chunks, 1) * kChunk, n);
+std::vector<std::size_t> System::block_bounds(std::size_t n) {
+  // Three blocks, [0, P1), [P1, P2), [P2, n) at a quarter and three quarters of the grains:
+  // thread 0 owns the first and the last (b % 2), thread 1 the middle one. With the storage in
+  // z quarters (spatial_order) block 1 is the middle half of the box in z and blocks 2 and 0
+  // meet through the periodic z boundary, so each thread has half the grains and one cut of cross
+  // pairs in its rows (0 -> 1 and 1 -> 2): both phases of a step balance at one boundary.
+  std::vector<std::size_t> out;
+  if (blocks_for(n) < 3) return out;
+  auto at = [&](double f) {
+    return std::max<std::size_t>(static_cast<std::size_t>(std::llround(f * static_cast<double>(n) / static_cast<double>(kChunk))), 1) * kChunk;
+  };
+  const std::size_t p1 = at(0.25), p2 = at(0.75);
+  if (p1 < p2 && p2 < n) out = {p1, p2};
+  return out;
 }
 
 void System::update_blocks(int nt) {
   if (blk_threads_ == nt) return;
   const std::size_t n = p.size(), np = pairs_.size();
-  // The blocks of the canonical order (pair_block): [0, P) and [P, n) from 512 grains on, for
-  // every thread count (one thread runs both), so that the threads give the one-thread bits.
+  // The blocks of the canonical order (pair_block), the same for every thread count (one thread
+  // runs them all), so that the threads give the one-thread bits.
   blk_.assign(1, 0);
-  if (blocks_for(n) > 1 && block_split(n) < n) blk_.push_back(block_split(n));
+  for (std::size_t b : block_bounds(n)) blk_.push_back(b);
   blk_.push_back(n);
-  // Cross pairs (row in block 0, j in block 1): their j's, each once, are the receiving slots
-  // (xo_[j - P]; -1 for the other grains of block 1), in the order in which block 0's pair loop
-  // first reads them, so that it reads the ghosts as one stream (in slot order they cost ~50 ns
-  // of misses per cross pair on two threads: fourteenth session).
-  xo_.clear(), rx_.clear();
-  if (blk_.size() == 3) {
-    const std::size_t P = blk_[1];
-    xo_.assign(n - P, -1);
-    for (int k = pairs_.start[0]; k < pairs_.start[P]; ++k) {
+  const std::size_t nb = blk_.size() - 1;
+  // Cross pairs: a row of block b whose j lies in block b + 1 (another thread's: blocks
+  // alternate between the threads). Their j's, each once, are the receiving slots, in the order
+  // in which block b's pair loop first reads them, so that it reads the ghosts as one stream (in
+  // slot order they cost ~50 ns of misses per cross pair on two threads: fourteenth session).
+  xs_.assign(nb, CrossSet{});
+  xchunk_.assign((n + kChunk - 1) / kChunk, 0);
+  ghosts_on_ = nt > 1;
+  for (std::size_t b = 0; b + 1 < nb; ++b) {
+    CrossSet& x = xs_[b];
+    x.d0 = blk_[b + 1], x.d1 = blk_[b + 2];
+    x.xo.assign(x.d1 - x.d0, -1);
+    for (int k = pairs_.start[blk_[b]]; k < pairs_.start[blk_[b + 1]]; ++k) {
       const auto j = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]);
-      if (j < P) continue;
-      int& s = xo_[j - P];
-      if (s < 0) s = static_cast<int>(rx_.size()), rx_.push_back(static_cast<int>(j));
+      if (j < x.d0 || j >= x.d1) continue;
+      int& s = x.xo[j - x.d0];
+      if (s < 0) s = static_cast<int>(x.rx.size()), x.rx.push_back(static_cast<int>(j));
     }
+    x.acc.assign(6 * x.rx.size(), 0.0);
+    for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
+      const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
+      for (int k = pairs_.start[c0]; k < pairs_.start[c1] && !xchunk_[c0 / kChunk]; ++k) {
+        const auto j = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]);
+        xchunk_[c0 / kChunk] = j >= x.d0 && j < x.d1;
+      }
+    }
+    // Ghosts: with two threads the rows read the receiving grains from copies that their owner
+    // writes after its drift (one contiguous stream instead of lines another core has just
+    // written).
+    for (auto& g : x.ghost) g.resize(ghosts_on_ ? x.rx.size() : 0);
   }
-  xacc_.assign(6 * rx_.size(), 0.0);
-  // Ghosts: with two threads block 0's pair loop reads the receiving grains from copies that the
-  // thread of block 1 writes after its drift (one contiguous stream instead of lines another core
-  // has just written).
-  ghosts_on_ = nt > 1 && !rx_.empty();
-  for (auto& g : ghost_) g.resize(ghosts_on_ ? rx_.size() : 0);
   // Candidate buffers of the pair loop (pair_block): the most pairs of any chunk of rows.
   std::size_t most = 0;
   for (std::size_t c0 = 0; c0 < n; c0 += kChunk)
     most = std::max(most, static_cast<std::size_t>(pairs_.start[std::min(c0 + kChunk, n)] - pairs_.start[c0]));
-  const std::size_t nb = blk_.size() - 1;
   cand_.resize(nb);
   pair_i_.resize(np);
   for (std::size_t i = 0; i < n; ++i)
@@ -849,15 +858,19 @@ void System::update_blocks(int nt) {
   blk_threads_ = nt;
 }
 
-void System::add_cross() {
+void System::add_cross(std::size_t t, std::size_t team) {
   double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
   double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
-  const double* const XA = xacc_.data();
-  for (std::size_t r = 0; r < rx_.size(); ++r) {
-    const auto m = static_cast<std::size_t>(rx_[r]);
-    const double* const a = XA + 6 * r;
-    FX[m] += a[0], FY[m] += a[1], FZ[m] += a[2];
-    TX[m] += a[3], TY[m] += a[4], TZ[m] += a[5];
+  for (std::size_t b = 0; b + 1 < xs_.size(); ++b) {
+    if ((b + 1) % team != t) continue;  // (the target block's thread)
+    const CrossSet& x = xs_[b];
+    const double* const XA = x.acc.data();
+    for (std::size_t r = 0; r < x.rx.size(); ++r) {
+      const auto m = static_cast<std::size_t>(x.rx[r]);
+      const double* const a = XA + 6 * r;
+      FX[m] += a[0], FY[m] += a[1], FZ[m] += a[2];
+      TX[m] += a[3], TY[m] += a[4], TZ[m] += a[5];
+    }
   }
 }
 
@@ -868,8 +881,8 @@ Team* System::team_for(std::size_t n) {
 
 int System::threads_for(std::size_t n) const {
 #ifdef POLYSHEAR_HAVE_OPENMP
-  // One thread per block of the canonical order (pair_block): at most kBlocks.
-  return std::min(blocks_for(n), threads > 0 ? threads : omp_get_max_threads());
+  // The blocks of the canonical order (pair_block) on at most kThreadsMax threads.
+  return std::min(std::min(blocks_for(n), kThreadsMax), threads > 0 ? threads : omp_get_max_threads());
 #else
   (void)n;
   return 1;
@@ -912,7 +925,7 @@ void System::compute_forces(const Law& law) {
   fill_ghosts(0, 1, gh_cur_);
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
   for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b, HUGE_VAL);
-  add_cross();
+  add_cross(0, 1);
   finish_pairs();
   timing.pairs += seconds(t_start, Clock::now());
   wall_forces(law, vmax1);
@@ -922,22 +935,24 @@ template <class Law>
 void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // Canonical order: every grain's force and torque are the sum of its pair terms in increasing
   // pair index, starting from zero (the order of one serial pass over the list that adds each
-  // pair to i and subtracts it from j), except that a grain of block 1 sums the terms of the
-  // cross pairs apart (below). The dissipated energy is summed per chunk of kChunk rows (in pair
-  // order) and the chunk sums in chunk order (finish_pairs). Both orders are independent of the
-  // thread count, so every thread count gives the same bits.
+  // pair to i and subtracts it from j), except that a grain of blocks 1 and 2 sums the terms of
+  // its cross pairs apart (below). The dissipated energy is summed per chunk of kChunk rows (in
+  // pair order) and the chunk sums in chunk order (finish_pairs). Both orders are independent of
+  // the thread count, so every thread count gives the same bits.
   //
-  // The blocks: the rows are split into two blocks at a boundary that depends on the grain count
-  // only (block_split; one block below 512 grains), run one after the other by one thread or one
-  // per thread by two. A grain m of block 1 has two sums: its terms from the pairs of block 1's
-  // rows (in increasing pair index, from zero, in p.f and p.t), and the j-side terms of the
-  // "cross" pairs (row i in block 0, j = m; in increasing pair index, from zero, in xacc_), added
-  // once after both blocks (add_cross). Every cross pair is evaluated once, by block 0's pair
-  // loop, which alone updates its history, overlap, force and dissipation; with two threads it
-  // reads j from the ghosts that block 1's thread copies after its drift. Every grain's force and
-  // torque are written by the thread of its block only (the sums of the cross terms by block 0's,
-  // then added by block 1's after a barrier), and no per-pair cache line is written by two
-  // threads. The order depends on the blocks, never on the thread count: the same bits.
+  // The blocks: from 512 grains on the rows are split into three blocks at boundaries that depend
+  // on the grain count only (block_bounds), run one after the other by one thread; with two,
+  // thread 0 runs blocks 0 and 2 and thread 1 block 1 (block b on thread b % 2). A "cross" pair is
+  // one whose row lies in block b and whose j in block b + 1 (the other thread's). A grain m of
+  // block b + 1 has two sums: its terms from every other pair (in increasing pair index, from
+  // zero, in p.f and p.t: block 2's grains get those of block 0's rows and then of their own), and
+  // the j-side terms of its cross pairs (in increasing pair index, from zero, in xs_[b].acc),
+  // added once after the pair loops (add_cross). Every cross pair is evaluated once, by its row's
+  // block, which alone updates its history, overlap, force and dissipation; with two threads it
+  // reads j from the ghosts that j's thread copies after its drift. Every grain's force and torque
+  // are written by the thread of its block only (the sums of the cross terms by the row's thread,
+  // then added by j's after a barrier), and no per-pair cache line is written by two threads. The
+  // order depends on the blocks, never on the thread count: the same bits.
   const std::size_t np = pairs_.size();
   const PackedGrain* const PK = pack_.data();
   const PackedVelocity* const PV = vel_.data();
@@ -957,9 +972,11 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
   double* const CD = chunk_diss_.data();
   const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
-  const Ghost* const GH = ghosts_on_ ? ghost_[gh_cur_].data() : nullptr;  // (two threads)
-  const int* const XO = xo_.data();
-  double* const XA = xacc_.data();
+  CrossSet& xs = xs_[b];
+  const Ghost* const GH = ghosts_on_ ? xs.ghost[gh_cur_].data() : nullptr;  // (two threads)
+  const int* const XO = xs.xo.data();
+  double* const XA = xs.acc.data();
+  const std::size_t cd0 = xs.d0, cd1 = xs.d1;  // the cross pairs' j: [cd0, cd1)
   // The spring energy 0.5 kt |h|^2 a contact's tangential history holds (J). When the contact
   // opens the model drops the spring, so that energy is booked as dissipated (a released contact
   // can still hold a stretched spring: the dashpot's tensile force keeps the Coulomb cap open).
@@ -983,11 +1000,17 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
     }
     return rel;
   };
-  std::fill(FX + b0, FX + b1, 0.0), std::fill(FY + b0, FY + b1, 0.0), std::fill(FZ + b0, FZ + b1, 0.0);
-  std::fill(TX + b0, TX + b1, 0.0), std::fill(TY + b0, TY + b1, 0.0), std::fill(TZ + b0, TZ + b1, 0.0);
+  // The sums start from zero: at the first block of each thread (b < 2), that thread's blocks
+  // (b, b + 2, ...: the rows of block 0 add onto block 2's grains directly).
+  if (b < 2)
+    for (std::size_t e = b; e + 1 < blk_.size(); e += 2) {
+      const std::size_t e0 = blk_[e], e1 = blk_[e + 1];
+      std::fill(FX + e0, FX + e1, 0.0), std::fill(FY + e0, FY + e1, 0.0), std::fill(FZ + e0, FZ + e1, 0.0);
+      std::fill(TX + e0, TX + e1, 0.0), std::fill(TY + e0, TY + e1, 0.0), std::fill(TZ + e0, TZ + e1, 0.0);
+    }
   Staged st{};  // zeroed: the law reads every lane of a batch (other kinds keep their values)
-  // The sums of the cross terms (block 0 makes them all).
-  if (b == 0) std::fill(xacc_.begin(), xacc_.end(), 0.0);
+  // The sums of the cross terms of this block's rows.
+  std::fill(xs.acc.begin(), xs.acc.end(), 0.0);
   std::size_t my_fail = np;
   // The rows, in two compiled variants: with cross pairs (block 0) and without.
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
@@ -997,11 +1020,12 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
   // order, each grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
-  auto rows = [&](auto cross_pairs) {
+  const double reach_tol = 1 + 1e-9, sup_tol = 1 + 1e-6;
+  const bool sup = reach_extra < HUGE_VAL;
+  // One chunk of rows; kCross: the chunk has cross pairs (xchunk_).
+  auto rows = [&](auto cross_pairs, std::size_t c0) {
     constexpr bool kCross = decltype(cross_pairs)::value;
-    const double reach_tol = 1 + 1e-9, sup_tol = 1 + 1e-6;
-    const bool sup = reach_extra < HUGE_VAL;
-    for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
+    {
       const std::size_t c1 = std::min(c0 + kChunk, b1);
       std::size_t nc = 0;
       // Flat loops over the chunk's pairs (the rows are short: a loop per row costs a
@@ -1010,16 +1034,16 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       const double pz = g.pz ? 1.0 : 0.0, hlx = g.hlx, hly = g.hly, hlz = g.hlz;
       const double lx = g.lx, ly = g.ly, lzp = g.lz * pz, gdt = g.dt;
       const bool le = g.le;
-      // j >= lim: a cross pair that the first pass keeps whatever its distance (two threads: j's
-      // record is the other thread's; with one thread the record is read as any other).
-      const int lim = kCross && GH ? static_cast<int>(b1) : INT_MAX;
+      // j in [lim, lim1): a cross pair, which the first pass keeps whatever its distance with two
+      // threads (j's record is the other thread's; with one thread it is read as any other).
+      const int lim = kCross && GH ? static_cast<int>(cd0) : INT_MAX, lim1 = static_cast<int>(cd1);
       for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
         int KF[kSlice];
         // The squared distance of the packed records of pair kk (minimum image; dzr the plain z
         // difference), and the pairs kept whatever their distance: touching before (PD != 0:
-        // they must be cleared), Lees-Edwards pairs through z = 0 / lz, cross pairs (j beyond
-        // the block).
+        // they must be cleared), Lees-Edwards pairs through z = 0 / lz, and with two threads
+        // the cross pairs.
         auto dist2 = [&](const PackedGrain& pi, const PackedGrain& pj, double& dzr) {
           const double ddx = pj.x - pi.x, ddy = pj.y - pi.y;
           dzr = pj.z - pi.z;
@@ -1048,7 +1072,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
             // that no line of another thread's records is read here.)
             const int j = PJ[kk];
             const PackedGrain& pi = PK[PI[kk]];
-            const bool xk = kKeep && j >= lim;
+            const bool xk = kKeep && j >= lim && j < lim1;
             const PackedGrain& pj = PK[xk ? PI[kk] : j];
             double dzr;
             const double r2 = dist2(pi, pj, dzr);
@@ -1090,8 +1114,8 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
           const auto k = static_cast<std::size_t>(CA[c0b + c].k);
           const auto i = static_cast<std::size_t>(CA[c0b + c].i);
           const auto j = static_cast<std::size_t>(PJ[k]);
-          const bool cross = kCross && j >= b1;
-          const int r = cross ? XO[j - b1] : -1;
+          const bool cross = kCross && j >= cd0 && j < cd1;
+          const int r = cross ? XO[j - cd0] : -1;
           B.entry[c] = r;
           const Ghost* const gj = cross && GH ? &GH[r] : nullptr;
           const PackedGrain& pj = gj ? gj->g : PK[j];
@@ -1145,28 +1169,34 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       CD[c0 / kChunk] = part;
     }
   };
-  if (b == 0 && !rx_.empty()) rows(std::true_type{});
-  else rows(std::false_type{});
+  for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
+    if (xchunk_[c0 / kChunk]) rows(std::true_type{}, c0);
+    else rows(std::false_type{}, c0);
+  }
   slots_[b].fail = my_fail;
 }
 
 void System::fill_ghosts(std::size_t t, std::size_t team, int buf) {
-  if (!ghosts_on_ || t != 1 % team) return;  // (the thread of block 1)
-  for (std::size_t r = 0; r < rx_.size(); ++r) {
-    const auto m = static_cast<std::size_t>(rx_[r]);
-    Ghost& gh = ghost_[buf][r];
+  if (!ghosts_on_) return;
+  for (std::size_t b = 0; b + 1 < xs_.size(); ++b) {
+    if ((b + 1) % team != t) continue;  // (the target block's thread)
+    CrossSet& x = xs_[b];
+    for (std::size_t r = 0; r < x.rx.size(); ++r) {
+      const auto m = static_cast<std::size_t>(x.rx[r]);
+      Ghost& gh = x.ghost[buf][r];
 #if defined(__SSE2__)
-    // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
-    // normal store would first fetch each of them back (one round trip per line).
-    const auto* src_g = reinterpret_cast<const __m128i*>(&pack_[m]);
-    const auto* src_v = reinterpret_cast<const __m128i*>(&vel_[m]);
-    auto* dst_g = reinterpret_cast<__m128i*>(&gh.g);
-    auto* dst_v = reinterpret_cast<__m128i*>(&gh.v);
-    for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_g + w, _mm_load_si128(src_g + w));
-    for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_v + w, _mm_load_si128(src_v + w));
+      // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
+      // normal store would first fetch each of them back (one round trip per line).
+      const auto* src_g = reinterpret_cast<const __m128i*>(&pack_[m]);
+      const auto* src_v = reinterpret_cast<const __m128i*>(&vel_[m]);
+      auto* dst_g = reinterpret_cast<__m128i*>(&gh.g);
+      auto* dst_v = reinterpret_cast<__m128i*>(&gh.v);
+      for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_g + w, _mm_load_si128(src_g + w));
+      for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_v + w, _mm_load_si128(src_v + w));
 #else
-    gh.g = pack_[m], gh.v = vel_[m];
+      gh.g = pack_[m], gh.v = vel_[m];
 #endif
+    }
   }
 #if defined(__SSE2__)
   _mm_sfence();  // (before the barrier that publishes the ghosts)
@@ -1538,9 +1568,9 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     for (std::size_t b = t; b < nb2; b += team) pair_block(law, b, reach_extra);
     // The sums of the cross terms onto the receiving grains, by the thread of block 1 once block
     // 0's pair loop has made them (the canonical order, pair_block).
-    if (!rx_.empty()) {
+    if (nb2 > 1) {
       if (team > 1) sync();
-      if (t == 1 % team) add_cross();
+      add_cross(t, team);
     }
     if (!walls.empty()) {
       sync();

@@ -171,6 +171,11 @@ class System {
   void save(std::ostream& os) const;
   void load(std::istream& is);
 
+  /// The storage slots at which the pair loop's row blocks of a system of n grains start (after
+  /// slot 0; empty below 512 grains): a function of n only, so that full and partial rebuilds,
+  /// checkpoints and every thread count give the same blocks, which the canonical order of the
+  /// force sums depends on (system.cpp, pair_block).
+  static std::vector<std::size_t> block_bounds(std::size_t n);
   /// Pair list over storage slots (for tests).
   const PairList& pair_list() const { return pairs_; }
   /// Grain index of storage slot s (see sort_every).
@@ -256,20 +261,16 @@ class System {
   /// Grows the box of grain slot i's chunk to its reference and radius.
   void grow_search_box(std::size_t i);
   std::vector<std::vector<std::pair<int, int>>> pr_found_;  // per thread
-  // The pair loop's blocks (step_impl, pair_block; update_blocks): kBlocks row blocks
-  // (boundaries blk_, multiples of kChunk, a function of the grain count only: block_split), one per
-  // thread; the cross pairs (row i in block 0, j in block 1): xo_[j - blk_[1]] the receiving slot
-  // of j, rx_ the receiving grains (slot order), xacc_ their sums of the cross pairs' terms
-  // (force, torque: 6 per slot); dissipation per row chunk.
+  // The pair loop's blocks (step_impl, pair_block; update_blocks): row blocks (boundaries blk_,
+  // multiples of kChunk, a function of the grain count only: block_bounds), block b on thread
+  // b % team; the cross pairs of block b's rows (j in block b + 1: xs_[b]); dissipation per row
+  // chunk.
   static constexpr std::size_t kChunk = 256;
-  /// The blocks of the canonical order (pair_block): two for every thread count from 512 grains
-  /// on, one below (a third thread would have no block: threads_for).
-  static constexpr int kBlocks = 2;
-  static int blocks_for(std::size_t n) { return n < 512 ? 1 : kBlocks; }
-  /// The first slot of block 1 (a multiple of kChunk): about equal pair work per block, from a
-  /// model of the cross pairs' share at n grains (update_blocks). A function of n only, so that
-  /// full and partial rebuilds, checkpoints and every thread count give the same blocks.
-  static std::size_t block_split(std::size_t n);
+  /// The blocks of the canonical order (pair_block): three for every thread count from 512
+  /// grains on (thread 0 runs the first and the last, thread 1 the middle one), one below. The
+  /// step runs on at most kThreadsMax threads (threads_for).
+  static constexpr int kThreadsMax = 2;
+  static int blocks_for(std::size_t n) { return n < 512 ? 1 : 3; }
   /// A grain of another block as a block's pair loop reads it (copied by its owner after the
   /// drift, so that the pair loops read other threads' grains as one contiguous stream).
   struct alignas(64) Ghost {
@@ -290,17 +291,24 @@ class System {
     int bad = 0;                  // a non-finite state or a grain through a wall
   };
   std::vector<std::size_t> blk_;
-  std::vector<int> xo_;      // per grain m of block 1: its receiving slot (-1: none)
-  std::vector<int> rx_;      // per receiving slot: the grain (in the order block 0 reads them)
-  std::vector<double> xacc_;  // per receiving slot: the sums of its cross terms (fx fy fz tx ty tz)
-  /// After the pair loops of both blocks: every receiving grain's force and torque += its sums of
-  /// the cross terms (one addition each: the canonical order, pair_block).
-  void add_cross();
+  /// The cross pairs of one block's rows: those whose j lies in the next block (another thread's),
+  /// [d0, d1).
+  struct CrossSet {
+    std::size_t d0 = 0, d1 = 0;
+    std::vector<int> xo;       // per grain d0 + m of the target block: its receiving slot (-1: none)
+    std::vector<int> rx;       // per receiving slot: the grain (in the order the rows read them)
+    std::vector<double> acc;   // per receiving slot: the sums of its cross terms (fx fy fz tx ty tz)
+    std::vector<Ghost> ghost[2];  // per receiving slot (ghosts_on_), two buffers (gh_cur_)
+  };
+  std::vector<CrossSet> xs_;  // per block
+  std::vector<char> xchunk_;  // per chunk of kChunk rows: it has cross pairs (pair_block's variant)
+  /// After the pair loops: every receiving grain of the blocks thread t owns += its sums of the
+  /// cross terms (one addition each: the canonical order, pair_block).
+  void add_cross(std::size_t t, std::size_t team);
   // Threads: the receiving grains as block 0's pair loop reads them (ghosts_on_: two threads),
   // in two buffers: the pair loop reads gh_cur_, a fused step's tail fills the other for the
   // next step (the first buffer's reader may still be in this step's pair loop).
   bool ghosts_on_ = false;
-  std::vector<Ghost> ghost_[2];
   int gh_cur_ = 0;
   // A fused step's tail (step_impl, fuse_next): the next step's drift results per thread, and
   // the first culprit of a failed scan per thread (grain slot, message).
