@@ -19,6 +19,17 @@ using namespace polyshear::dem;
 
 namespace {
 
+// The time step (a fiftieth of the contact time of the lightest pair), skin, threads and sorting,
+// then the first evaluation.
+void start(System& s, double r_min, int threads, int sort_every) {
+  const double m_min = 2500 * 4.0 / 3.0 * 3.14159 * r_min * r_min * r_min;
+  s.dt = 0.02 * contact_time(s.params.kn, 0.5 * m_min, 0.5);
+  s.skin = 0.0002;
+  s.threads = threads;
+  s.sort_every = sort_every;
+  s.initialise();
+}
+
 // 10 x 10 x 8 grains (radii in [2, 3.6] mm) on a lattice of 7.5 mm between two sawtooth plates that
 // approach each other, with random velocities: collisions, sliding and wall contacts in 300 steps.
 System lattice(double mu, int threads, std::uint64_t seed, int sort_every = 8, bool periodic = false) {
@@ -42,12 +53,7 @@ System lattice(double mu, int threads, std::uint64_t seed, int sort_every = 8, b
     s.walls.push_back(Wall::sawtooth(0.09, -1, 0.015, 0.008, 5));
     s.walls[0].vz = 0.05, s.walls[1].vz = -0.05, s.walls[1].vx = 0.2;
   }
-  const double m_min = 2500 * 4.0 / 3.0 * 3.14159 * 8e-9;
-  s.dt = 0.02 * contact_time(s.params.kn, 0.5 * m_min, 0.5);
-  s.skin = 0.0002;
-  s.threads = threads;
-  s.sort_every = sort_every;
-  s.initialise();
+  start(s, 0.002, threads, sort_every);
   return s;
 }
 
@@ -300,11 +306,7 @@ System packed_at_rest(int threads, std::uint64_t seed) {
     for (int iy = 0; iy < 10; ++iy)
       for (int ix = 0; ix < 10; ++ix)
         s.p.add((ix + 0.5) * a, (iy + 0.5) * a, (iz + 0.5) * a, 0.0028 + 0.0006 * rng.uniform(), 2500);
-  const double m_min = 2500 * 4.0 / 3.0 * 3.14159 * 0.0028 * 0.0028 * 0.0028;
-  s.dt = 0.02 * contact_time(s.params.kn, 0.5 * m_min, 0.5);
-  s.skin = 0.0002;
-  s.threads = threads;
-  s.initialise();
+  start(s, 0.0028, threads, kDefaultSortEvery);
   return s;
 }
 }  // namespace

@@ -1,10 +1,10 @@
 #include "polyshear/dem/neighbor.h"
 
 #include <algorithm>
-#include <tuple>
 #include <climits>
 #include <cmath>
 #include <cstdint>
+#include <tuple>
 #include <string>
 
 #include "polyshear/core/errors.h"

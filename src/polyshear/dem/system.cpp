@@ -602,7 +602,7 @@ bool System::partial_rebuild() {
   }
   // The pair loop's blocks stay valid when no new pair crosses a block boundary (the usual case
   // with one new pair: ~7 % of the pairs cross at 20000 grains): the row of every pair moves with
-  // the insertions, the cross pairs (numbered in pair order) and the rest are unchanged
+  // the insertions, the cross sets (xs_, keyed by j), xchunk_ and the rest are unchanged
   // (update_blocks remakes every structure: 0.6 ms at 20000 grains; twelfth session).
   bool keep = blk_threads_ > 0 && blk_.size() >= 2 && pair_i_.size() == np;
   for (std::size_t u = 0; keep && u < na; ++u) {
@@ -1012,7 +1012,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // The sums of the cross terms of this block's rows.
   std::fill(xs.acc.begin(), xs.acc.end(), 0.0);
   std::size_t my_fail = np;
-  // The rows, in two compiled variants: with cross pairs (block 0) and without.
+  // The rows, chunk by chunk in two compiled variants: with cross pairs and without (xchunk_).
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
   // pairs that can do anything in this step: those within the exact reach test of pair_geometry (the
   // same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz and cross pairs
@@ -1362,10 +1362,10 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   const double h = 0.5 * dt;
   const auto t0 = Clock::now();
   // One parallel region per step (threads > 1; docs/performance.md): every thread owns the grains
-  // of its pair-list block (update_blocks) for the half kicks, the drift and the pair forces, so
+  // of its pair-list blocks (update_blocks) for the half kicks, the drift and the pair forces, so
   // the threads meet only after the drift (the list check needs every displacement, the pair
-  // forces every position), after the pair forces (block 1's grains need the sums of the cross
-  // terms that block 0's pair loop makes: add_cross) and, with walls, around the serial wall loop.
+  // forces every position), after the pair forces (a grain needs the sums of its cross terms that
+  // the other thread's pair loop makes: add_cross) and, with walls, around the serial wall loop.
   //
   // Half kick and drift, fused with the Verlet-list displacement check. Every grain's
   // displacement u_i is taken relative to the affine flow of the Lees-Edwards strain s since the
@@ -1566,8 +1566,8 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   auto tail = [&](std::size_t t, std::size_t team, double reach_extra) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
     for (std::size_t b = t; b < nb2; b += team) pair_block(law, b, reach_extra);
-    // The sums of the cross terms onto the receiving grains, by the thread of block 1 once block
-    // 0's pair loop has made them (the canonical order, pair_block).
+    // The sums of the cross terms onto the receiving grains, by their thread once the other
+    // thread's pair loop has made them (the canonical order, pair_block).
     if (nb2 > 1) {
       if (team > 1) sync();
       add_cross(t, team);

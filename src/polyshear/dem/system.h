@@ -100,8 +100,8 @@ class System {
   double dissipated = 0;  ///< energy dissipated by dashpots and sliding since the start (J)
   double wall_work = 0;   ///< work done on the grains by the moving walls since the start (J)
   StepTimes timing;       ///< time split of step() (s), this process only
-  /// Threads of step() (0: the OpenMP default number; at most two, the blocks of the pair loop's
-  /// canonical order; systems below 512 grains always run on one):
+  /// Threads of step() (0: the OpenMP default number; at most two, between which the blocks of the
+  /// pair loop's canonical order alternate; systems below 512 grains always run on one):
   /// a team of persistent worker threads (system.cpp, Team) for the step, OpenMP for the list
   /// build and the initial evaluation. The trajectory is bitwise the same for every value (every
   /// reduction runs in a fixed order). Not part of checkpoints.
@@ -194,8 +194,8 @@ class System {
   void pair_block(const Law& law, std::size_t b, double reach_extra);
   /// After every block's pair_block: the overlap failure, the dissipation sum.
   void finish_pairs();
-  /// Copies the receiving grains into the ghosts of buffer buf, on the thread of block 1 (thread
-  /// t of a team of team threads; ghosts_on_).
+  /// Copies the receiving grains of thread t's blocks (of a team of team threads) into their
+  /// ghosts of buffer buf (ghosts_on_).
   void fill_ghosts(std::size_t t, std::size_t team, int buf);
   /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
   template <class Law>
@@ -305,9 +305,10 @@ class System {
   /// After the pair loops: every receiving grain of the blocks thread t owns += its sums of the
   /// cross terms (one addition each: the canonical order, pair_block).
   void add_cross(std::size_t t, std::size_t team);
-  // Threads: the receiving grains as block 0's pair loop reads them (ghosts_on_: two threads),
-  // in two buffers: the pair loop reads gh_cur_, a fused step's tail fills the other for the
-  // next step (the first buffer's reader may still be in this step's pair loop).
+  // Threads: the receiving grains as the rows of the block before read them (ghosts_on_: two
+  // threads), in two buffers: the pair loop reads gh_cur_, a fused step's tail fills the other
+  // for the next step. (Since the threads meet after the pair forces, before any ghost is
+  // written, one buffer would do.)
   bool ghosts_on_ = false;
   int gh_cur_ = 0;
   // A fused step's tail (step_impl, fuse_next): the next step's drift results per thread, and
