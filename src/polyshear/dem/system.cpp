@@ -826,24 +826,21 @@ void System::update_blocks(int nt) {
     CrossSet& x = xs_[b];
     x.d0 = blk_[b + 1], x.d1 = blk_[b + 2];
     x.xo.assign(x.d1 - x.d0, -1);
-    for (int k = pairs_.start[blk_[b]]; k < pairs_.start[blk_[b + 1]]; ++k) {
-      const auto j = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]);
-      if (j < x.d0 || j >= x.d1) continue;
-      int& s = x.xo[j - x.d0];
-      if (s < 0) s = static_cast<int>(x.rx.size()), x.rx.push_back(static_cast<int>(j));
-    }
-    x.acc.assign(6 * x.rx.size(), 0.0);
     for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
       const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
-      for (int k = pairs_.start[c0]; k < pairs_.start[c1] && !xchunk_[c0 / kChunk]; ++k) {
+      for (int k = pairs_.start[c0]; k < pairs_.start[c1]; ++k) {
         const auto j = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]);
-        xchunk_[c0 / kChunk] = j >= x.d0 && j < x.d1;
+        if (j < x.d0 || j >= x.d1) continue;
+        xchunk_[c0 / kChunk] = 1;
+        int& s = x.xo[j - x.d0];
+        if (s < 0) s = static_cast<int>(x.rx.size()), x.rx.push_back(static_cast<int>(j));
       }
     }
+    x.acc.assign(6 * x.rx.size(), 0.0);
     // Ghosts: with two threads the rows read the receiving grains from copies that their owner
     // writes after its drift (one contiguous stream instead of lines another core has just
     // written).
-    for (auto& g : x.ghost) g.resize(ghosts_on_ ? x.rx.size() : 0);
+    x.ghost.resize(ghosts_on_ ? x.rx.size() : 0);
   }
   // Candidate buffers of the pair loop (pair_block): the most pairs of any chunk of rows.
   std::size_t most = 0;
@@ -922,7 +919,7 @@ void System::compute_forces(const Law& law) {
   const int nt = threads_for(n);
   update_blocks(nt);
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
-  fill_ghosts(0, 1, gh_cur_);
+  fill_ghosts(0, 1);
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
   for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b, HUGE_VAL);
   add_cross(0, 1);
@@ -973,7 +970,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   double* const CD = chunk_diss_.data();
   const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
   CrossSet& xs = xs_[b];
-  const Ghost* const GH = ghosts_on_ ? xs.ghost[gh_cur_].data() : nullptr;  // (two threads)
+  const Ghost* const GH = ghosts_on_ ? xs.ghost.data() : nullptr;  // (two threads)
   const int* const XO = xs.xo.data();
   double* const XA = xs.acc.data();
   const std::size_t cd0 = xs.d0, cd1 = xs.d1;  // the cross pairs' j: [cd0, cd1)
@@ -1014,10 +1011,10 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   std::size_t my_fail = np;
   // The rows, chunk by chunk in two compiled variants: with cross pairs and without (xchunk_).
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
-  // pairs that can do anything in this step: those within the exact reach test of pair_geometry (the
-  // same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz and cross pairs
-  // are always kept), and those that touched before (PD != 0: they must be cleared). Every other
-  // pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
+  // pairs that can do anything in this step: those within the exact reach test of pair_geometry
+  // (the same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz and, with
+  // two threads, cross pairs are always kept), and those that touched before (PD != 0: they must
+  // be cleared). Every other pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
   // order, each grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
   const double reach_tol = 1 + 1e-9, sup_tol = 1 + 1e-6;
@@ -1176,14 +1173,14 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   slots_[b].fail = my_fail;
 }
 
-void System::fill_ghosts(std::size_t t, std::size_t team, int buf) {
+void System::fill_ghosts(std::size_t t, std::size_t team) {
   if (!ghosts_on_) return;
   for (std::size_t b = 0; b + 1 < xs_.size(); ++b) {
     if ((b + 1) % team != t) continue;  // (the target block's thread)
     CrossSet& x = xs_[b];
     for (std::size_t r = 0; r < x.rx.size(); ++r) {
       const auto m = static_cast<std::size_t>(x.rx[r]);
-      Ghost& gh = x.ghost[buf][r];
+      Ghost& gh = x.ghost[r];
 #if defined(__SSE2__)
       // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
       // normal store would first fetch each of them back (one round trip per line).
@@ -1385,7 +1382,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   // Fused steps (run(), without walls): drift_done means that the previous step's tail has made
   // this step's half kick and drift (below, fuse_next: in the same pass over the grains as its
   // second half kick, chunk by chunk); the box, the force buffers and the drift's results
-  // (next_drift_, the ghosts of buffer 1 - gh_cur_) were set at its end.
+  // (next_drift_, the ghosts) were set at its end.
   if (!drift_done) {
     box.advance_le(dt);  // Lees-Edwards image offset at t + dt (no-op otherwise)
     if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
@@ -1628,7 +1625,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     }
     if (fusing) {
       next_drift_[t] = na.result();
-      if (team > 1) fill_ghosts(t, team, 1 - gh_cur_);
+      if (team > 1) fill_ghosts(t, team);
     } else if (fuse_next && !fuse_here) {
       // (nothing drifted: this step's state of every own grain is there to be scanned)
       for (std::size_t b = t; b < nb2; b += team) name_failure(blk_[b], blk_[b + 1]);
@@ -1644,7 +1641,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
         for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk)
           drift_chunk(box, {&fox_, &foy_, &foz_}, {&p.fx, &p.fy, &p.fz}, c0, std::min(c0 + kChunk, blk_[b + 1]), a);
       slots_[t].drift = a.result();
-      if (team > 1) fill_ghosts(t, team, gh_cur_);  // (again after a rebuild)
+      if (team > 1) fill_ghosts(t, team);  // (again after a rebuild)
       sync();
     }
     // The list check, by every thread from the same slots in the same order (the same decision),
@@ -1700,7 +1697,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     run([&](std::size_t t) {
       const std::size_t team = tm ? tm->size() : 1;
       if (team > 1) {
-        fill_ghosts(t, team, gh_cur_);
+        fill_ghosts(t, team);
         sync();
       }
       tail(t, team, reach_extra);
@@ -1728,7 +1725,6 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
     box = next_box;
     p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);
     for (std::size_t t = 0; t < next_drift_.size() && t < slots_.size(); ++t) slots_[t].drift = next_drift_[t];
-    gh_cur_ = 1 - gh_cur_;
   }
   timing.integrate += seconds(t0, t1) + seconds(t3, Clock::now());
   timing.neighbor += seconds(t1, t2);

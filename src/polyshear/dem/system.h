@@ -195,8 +195,8 @@ class System {
   /// After every block's pair_block: the overlap failure, the dissipation sum.
   void finish_pairs();
   /// Copies the receiving grains of thread t's blocks (of a team of team threads) into their
-  /// ghosts of buffer buf (ghosts_on_).
-  void fill_ghosts(std::size_t t, std::size_t team, int buf);
+  /// ghosts (ghosts_on_).
+  void fill_ghosts(std::size_t t, std::size_t team);
   /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
   template <class Law>
   void wall_forces(const Law& law, double vmax1);
@@ -298,7 +298,7 @@ class System {
     std::vector<int> xo;       // per grain d0 + m of the target block: its receiving slot (-1: none)
     std::vector<int> rx;       // per receiving slot: the grain (in the order the rows read them)
     std::vector<double> acc;   // per receiving slot: the sums of its cross terms (fx fy fz tx ty tz)
-    std::vector<Ghost> ghost[2];  // per receiving slot (ghosts_on_), two buffers (gh_cur_)
+    std::vector<Ghost> ghost;  // per receiving slot (ghosts_on_)
   };
   std::vector<CrossSet> xs_;  // per block
   std::vector<char> xchunk_;  // per chunk of kChunk rows: it has cross pairs (pair_block's variant)
@@ -306,11 +306,9 @@ class System {
   /// cross terms (one addition each: the canonical order, pair_block).
   void add_cross(std::size_t t, std::size_t team);
   // Threads: the receiving grains as the rows of the block before read them (ghosts_on_: two
-  // threads), in two buffers: the pair loop reads gh_cur_, a fused step's tail fills the other
-  // for the next step. (Since the threads meet after the pair forces, before any ghost is
-  // written, one buffer would do.)
+  // threads; xs_[b].ghost). One buffer: the pair loops read them before the threads meet after
+  // the pair forces, and their owners write them after that, in the drift (fill_ghosts).
   bool ghosts_on_ = false;
-  int gh_cur_ = 0;
   // A fused step's tail (step_impl, fuse_next): the next step's drift results per thread, and
   // the first culprit of a failed scan per thread (grain slot, message).
   std::vector<DriftResult> next_drift_;
