@@ -562,13 +562,16 @@ TEST_SUITE("unit/dem") {
     // The drift reduces the squared displacements per chunk, with AVX-512 in eight lanes merged
     // after (and a scalar loop for a chunk's last grains). Two fast grains in the same lane
     // (slots 3 and 11), in neighbouring lanes, in the scalar remainder (1003 grains: the last
-    // chunk has 235 = 29 * 8 + 3), across chunks, and on two threads (blocks).
+    // chunk has 235 = 29 * 8 + 3), across chunks, and on two threads (the blocks of 1003 grains
+    // are [0, 256), [256, 768), [768, 1003), on threads 0, 1, 0: both grains on thread 0, both on
+    // thread 1, one on each).
     struct Case {
       std::size_t a, b;
       int threads;
     };
+    REQUIRE(System::block_bounds(1003) == std::vector<std::size_t>{256, 768});
     for (const Case c : {Case{3, 11, 1}, Case{3, 4, 1}, Case{1001, 5, 1}, Case{1000, 1002, 1}, Case{700, 200, 1},
-                         Case{11, 3, 2}, Case{999, 1002, 2}}) {
+                         Case{11, 3, 2}, Case{999, 1002, 2}, Case{400, 500, 2}, Case{300, 900, 2}}) {
       CAPTURE(c.a);
       CAPTURE(c.b);
       CAPTURE(c.threads);
