@@ -284,7 +284,8 @@ class System {
     double qm = 0;                // the largest |v_dashpot|_1 (m/s; the pair loop's first pass)
     int bad_pos = 0;              // a non-finite position
   };
-  /// Per-thread results of a step (one cache line each).
+  /// Results of a step (one cache line each): the drift and the scan per thread, the overlap
+  /// failure per block (slots_ has one per block, at least one per thread).
   struct alignas(64) ThreadSlot {
     DriftResult drift;
     std::size_t fail = 0;         // first pair with a too large overlap (np: none)
