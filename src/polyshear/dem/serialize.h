@@ -33,10 +33,13 @@ T get(std::istream& is) {
   if (!is) throw RuntimeFailure("checkpoint: truncated or unreadable file");
   return v;
 }
+/// Reads a vector; with `slack`, its capacity has room for 1/64 and 64 elements more (per-pair
+/// arrays, which the partial rebuilds grow: System's reserve_with_slack).
 template <class T>
-void get_vec(std::istream& is, std::vector<T>& v) {
+void get_vec(std::istream& is, std::vector<T>& v, bool slack = false) {
   const auto n = get<std::uint64_t>(is);
   if (n > (std::uint64_t(1) << 40)) throw RuntimeFailure("checkpoint: corrupt vector length");
+  if (slack) v.reserve(static_cast<std::size_t>(n + n / 64 + 64));
   v.resize(static_cast<std::size_t>(n));
   if (n) is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!is) throw RuntimeFailure("checkpoint: truncated or unreadable file");

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <exception>
 #include <functional>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -417,6 +418,15 @@ inline double axis_gap(double p, double lo, double hi, double L, bool periodic) 
   for (int m = -2; m <= 2; ++m) g = std::min(g, std::max({0.0, a + m * L, -(b + m * L)}));
   return g;
 }
+
+/// Room for `count` elements in a per-pair array, with slack (1/64 and 64 more) when it must
+/// grow, so that the partial rebuilds that follow, each adding a few pairs, insert without a
+/// reallocation. (Reallocated at the first partial rebuild after every full one, the arrays' new
+/// memory cost ~0.6 ms of page faults per partial rebuild at 20000 grains: fifteenth session.)
+template <class V>
+void reserve_with_slack(V& v, std::size_t count) {
+  if (v.capacity() < count) v.reserve(count + count / 64 + 64);
+}
 }  // namespace
 
 void System::grow_search_box(std::size_t i) {
@@ -445,18 +455,37 @@ bool System::partial_rebuild() {
   const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
   // The kmax + 2 largest squared displacements since the references (the drift's formula),
   // decreasing (ties by slot: a function of the state).
+  // (Each thread of the step's team over its range of slots; the two lists merged: the same
+  // list for any split.)
   const std::size_t m = kmax + 2;
+  const int nt = threads_for(n);
+  Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
+  std::vector<std::vector<std::pair<double, int>>>& tops = pr_tops_;
+  tops.resize(static_cast<std::size_t>(nt));
+  for (auto& v : tops) v.clear(), v.reserve(m + 1);
+  run_on(tm, [&](std::size_t t) {
+    std::vector<std::pair<double, int>>& top = tops[t];
+    for (std::size_t i = n * t / tops.size(); i < n * (t + 1) / tops.size(); ++i) {
+      const double dx = near_image(p.x[i] - x_ref_[i] - strain * z_ref_[i], lx, hx, true);
+      const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
+      const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, box.periodic_z);
+      const double u2 = dx * dx + dy * dy + dz * dz;
+      if (top.size() == m && u2 <= top.back().first) continue;
+      auto at = std::upper_bound(top.begin(), top.end(), u2, [](double v, const std::pair<double, int>& e) { return v > e.first; });
+      top.insert(at, {u2, static_cast<int>(i)});
+      if (top.size() > m) top.pop_back();
+    }
+  });
   std::vector<std::pair<double, int>>& top = pr_top_;
   top.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = near_image(p.x[i] - x_ref_[i] - strain * z_ref_[i], lx, hx, true);
-    const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
-    const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, box.periodic_z);
-    const double u2 = dx * dx + dy * dy + dz * dz;
-    if (top.size() == m && u2 <= top.back().first) continue;
-    auto at = std::upper_bound(top.begin(), top.end(), u2, [](double v, const std::pair<double, int>& e) { return v > e.first; });
-    top.insert(at, {u2, static_cast<int>(i)});
-    if (top.size() > m) top.pop_back();
+  for (const auto& v : tops) {  // (by displacement, decreasing, then by slot)
+    std::vector<std::pair<double, int>> both;
+    std::merge(top.begin(), top.end(), v.begin(), v.end(), std::back_inserter(both),
+               [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
+                 return a.first > b.first || (a.first == b.first && a.second < b.second);
+               });
+    if (both.size() > m) both.resize(m);
+    top.swap(both);
   }
   if (top.size() < m) return false;
   // The smallest k that leaves room.
@@ -500,8 +529,6 @@ bool System::partial_rebuild() {
   // beyond every per-grain test along an axis (axis_gap: a lower bound of the tests below, so the
   // same pairs are found; twelfth session: the search over every reference was half of a
   // partial rebuild, 0.9 ms per call at 20000 grains).
-  const int nt = threads_for(n);
-  Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
   std::vector<std::vector<std::pair<int, int>>>& found = pr_found_;
   found.resize(static_cast<std::size_t>(nt));
   auto search = [&](std::size_t t) {
@@ -571,7 +598,7 @@ bool System::partial_rebuild() {
   }
   // Room for nq pairs (w values each), with slack so that the next partial rebuilds fit too.
   auto make_room = [&](auto& v, std::size_t w) {
-    if (v.capacity() < w * nq) v.reserve(w * (nq + nq / 64 + 64));
+    reserve_with_slack(v, w * nq);
     v.resize(w * nq);
   };
   // Old element e with at[u] <= e < at[u + 1] has u + 1 new pairs before it.
@@ -624,10 +651,10 @@ void System::rebuild_if_needed(bool force, bool moved) {
   const std::size_t n = p.size();
   if (!force && !moved) return;
   if (!force && partial_rebuild()) return;
-  if (sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0) {
-    const std::vector<int> ns = sort_storage();
-    if (frictional() && !hist_.empty()) renumber_pairs(ns);
-  }
+  // With a storage sort the old list keeps the old slots: the merge below maps the new slots back
+  // through `from` (new slot -> old slot).
+  std::vector<int> from;
+  if (sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0) from = sort_storage();
   const int nt = threads_for(n);
   // The rebuild's parallel loops run on the step's team (no second pool of OpenMP threads
   // waiting, spinning or sleeping next to it, eleventh session): grains in nt equal ranges.
@@ -641,52 +668,68 @@ void System::rebuild_if_needed(bool force, bool moved) {
   // in below), so that a rebuild reuses their memory instead of allocating, zeroing and
   // page-faulting fresh vectors (eighth session).
   PairList& fresh = rb_list_;
-  fresh.j.reserve(pairs_.size());  // size hint for build_pairs
+  reserve_with_slack(fresh.j, pairs_.size());  // size hint for build_pairs
   build_pairs(p, box, skin, fresh, nt, tm ? &team_run : nullptr);
   const std::size_t np = fresh.size();
-  // c_n (pair_damping), with xi(e_n) computed once.
+  // Every per-pair array of the new list in one pass on the team (each thread over the pairs of
+  // its grains): c_n (pair_damping, with xi(e_n) computed once), a zero force, and with a
+  // frictional law the tangential history and the overlap of the pairs present in both lists
+  // (zero for the others; the pair loop relies on "overlap 0 implies zero history"). The force
+  // goes into pair_f_ itself (its old values are not read again), the history into the buffer of
+  // the list before the last (rb_h_, held: a fresh one cost ~0.5 ms of page faults per rebuild
+  // at 20000 grains, and the zero fills on one thread ~0.1 ms more; fifteenth session).
   const double two_xi = 2.0 * damping_ratio(params.en);
+  const bool fr = frictional();
   std::vector<double>& cn = rb_cn_;
-  cn.resize(np);  // every entry is written below
-  for_grains([&](std::size_t i0, std::size_t i1) {
-    for (std::size_t i = i0; i < i1; ++i)
-      for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
-        const auto j = static_cast<std::size_t>(fresh.j[static_cast<std::size_t>(k)]);
-        cn[static_cast<std::size_t>(k)] = pair_damping(i, j, two_xi);
-      }
-  });
   std::vector<double>& delta = rb_delta_;
-  std::vector<double>& f = rb_f_;
-  delta.assign(np, 0.0), f.assign(3 * np, 0.0);
-  if (frictional()) {
-    // Carry the tangential history of pairs present in both lists (rows sorted by j: merge).
-    std::vector<double>& h = rb_h_;
-    h.assign(3 * np, 0.0);
-    if (!hist_.empty()) {
-      for_grains([&](std::size_t i0, std::size_t i1) {
-        for (std::size_t i = i0; i < i1; ++i) {
-          int a = pairs_.start[i];
-          const int a_end = pairs_.start[i + 1];
-          for (int k = fresh.start[i]; k < fresh.start[i + 1]; ++k) {
-            const int j = fresh.j[static_cast<std::size_t>(k)];
-            while (a < a_end && pairs_.j[static_cast<std::size_t>(a)] < j) ++a;
-            if (a < a_end && pairs_.j[static_cast<std::size_t>(a)] == j) {
-              for (int c = 0; c < 3; ++c)
-                h[3 * static_cast<std::size_t>(k) + c] = hist_[3 * static_cast<std::size_t>(a) + c];
-              // The overlap too: the pair loop relies on "overlap 0 implies zero history".
-              delta[static_cast<std::size_t>(k)] = pair_delta_[static_cast<std::size_t>(a)];
-            }
-          }
+  std::vector<double>& h = rb_h_;
+  reserve_with_slack(cn, np), reserve_with_slack(delta, np), reserve_with_slack(pair_f_, 3 * np);
+  cn.resize(np), delta.resize(np), pair_f_.resize(3 * np);  // (every entry is written below)
+  if (fr) reserve_with_slack(h, 3 * np), h.resize(3 * np);
+  // Where a pair's history comes from: the old rows of the same slots (rows sorted by j: a merge),
+  // or after a storage sort those of the old slots: new pair (i, j) is old pair (from[i],
+  // from[j]), listed in the row of the smaller old slot (rows of a few pairs; the storage moves
+  // little between sorts, so the old rows are read nearly in order). No renumbered copy of the
+  // old list (its fresh buffers cost ~3 ms of page faults per sort at 20000 grains).
+  enum class Carry { kNone, kSameSlots, kOldSlots };
+  const Carry carry = !fr || hist_.empty() ? Carry::kNone : (from.empty() ? Carry::kSameSlots : Carry::kOldSlots);
+  for_grains([&](std::size_t i0, std::size_t i1) {
+    double *const CN = cn.data(), *const DE = delta.data(), *const F = pair_f_.data(), *const H = h.data();
+    const int* const OS = pairs_.start.data();
+    const int* const OJ = pairs_.j.data();
+    for (std::size_t i = i0; i < i1; ++i) {
+      int a = carry == Carry::kSameSlots ? OS[i] : 0;
+      const int a_end = carry == Carry::kSameSlots ? OS[i + 1] : 0;
+      const int oi = carry == Carry::kOldSlots ? from[i] : 0;
+      for (int kk = fresh.start[i]; kk < fresh.start[i + 1]; ++kk) {
+        const auto k = static_cast<std::size_t>(kk);
+        const int j = fresh.j[k];
+        CN[k] = pair_damping(i, static_cast<std::size_t>(j), two_xi);
+        DE[k] = 0, F[3 * k] = F[3 * k + 1] = F[3 * k + 2] = 0;
+        if (!fr) continue;
+        H[3 * k] = H[3 * k + 1] = H[3 * k + 2] = 0;
+        int src = -1;  // the pair's index in the old list
+        if (carry == Carry::kSameSlots) {
+          while (a < a_end && OJ[a] < j) ++a;
+          if (a < a_end && OJ[a] == j) src = a;
+        } else if (carry == Carry::kOldSlots) {
+          const int oj = from[static_cast<std::size_t>(j)];
+          const auto lo = static_cast<std::size_t>(std::min(oi, oj));
+          const int hi = std::max(oi, oj);
+          const int* const at = std::lower_bound(OJ + OS[lo], OJ + OS[lo + 1], hi);
+          if (at != OJ + OS[lo + 1] && *at == hi) src = static_cast<int>(at - OJ);
         }
-      });
+        if (src < 0) continue;
+        const auto q = static_cast<std::size_t>(src);
+        for (std::size_t c = 0; c < 3; ++c) H[3 * k + c] = hist_[3 * q + c];
+        DE[k] = pair_delta_[q];
+      }
     }
-    hist_.swap(h);
-  }
+  });
+  if (fr) hist_.swap(h);
   std::swap(pairs_, fresh);  // the old list's buffers are reused by the next rebuild
   pair_cn_.swap(cn);
   pair_delta_.swap(delta);
-  pair_f_.swap(f);
-  release_large_rebuild_buffers();
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
   search_box_.clear();  // (made again from these references by the next partial rebuild)
   box.image_travel = 0, box.le_strain = 0;
@@ -702,11 +745,35 @@ std::vector<int> System::sort_storage() {
   const std::vector<int> perm = spatial_order(p, box);
   std::vector<int> ns(n);
   for (std::size_t s = 0; s < n; ++s) ns[static_cast<std::size_t>(perm[s])] = static_cast<int>(s);
+  // In place, cycle by cycle (new v[s] = old v[perm[s]]): the cycles of perm listed once, each
+  // as its first slot (stored as ~s) and the slots it takes from; fixed points are left out.
+  // (A fresh vector per array cost ~6 ms per sort at 20000 grains, mostly the page faults of ~6
+  // MB of new memory: fifteenth session.)
+  std::vector<int> cyc;
+  {
+    std::vector<char> seen(n, 0);
+    for (std::size_t s = 0; s < n; ++s) {
+      if (seen[s] || perm[s] == static_cast<int>(s)) continue;
+      cyc.push_back(~static_cast<int>(s));
+      seen[s] = 1;
+      for (auto k = static_cast<std::size_t>(perm[s]); k != s; k = static_cast<std::size_t>(perm[k]))
+        cyc.push_back(static_cast<int>(k)), seen[k] = 1;
+    }
+  }
   auto permute = [&](auto& v) {
     if (v.size() != n) return;  // not in use (e.g. before the first evaluation)
-    std::remove_reference_t<decltype(v)> t(n);
-    for (std::size_t s = 0; s < n; ++s) t[s] = v[static_cast<std::size_t>(perm[s])];
-    v.swap(t);
+    using T = typename std::remove_reference_t<decltype(v)>::value_type;
+    T held{};
+    std::size_t cur = n;  // (no cycle open)
+    for (const int c : cyc) {
+      if (c < 0) {
+        if (cur != n) v[cur] = held;  // closes the previous cycle
+        cur = static_cast<std::size_t>(~c), held = v[cur];
+      } else {
+        v[cur] = v[static_cast<std::size_t>(c)], cur = static_cast<std::size_t>(c);
+      }
+    }
+    if (cur != n) v[cur] = held;
   };
   for (auto* v : p.arrays()) permute(*v);
   permute(fox_), permute(foy_), permute(foz_);
@@ -716,43 +783,7 @@ std::vector<int> System::sort_storage() {
   std::sort(wall_contacts_.begin(), wall_contacts_.end(),
             [](const WallContact& a, const WallContact& b) { return a.before(b); });
   wall_cand_valid_ = false;
-  return ns;
-}
-
-void System::renumber_pairs(const std::vector<int>& ns) {
-  const std::size_t n = p.size(), np = pairs_.size();
-  // (new i, new j, old pair) with i < j, counting-sorted by i, rows sorted by j.
-  struct E {
-    int j, k;
-  };
-  std::vector<int> start(n + 1, 0);
-  std::vector<int> lo(np);
-  std::vector<E> e(np);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int kk = pairs_.start[i]; kk < pairs_.start[i + 1]; ++kk) {
-      const auto k = static_cast<std::size_t>(kk);
-      const int a = ns[i], b = ns[static_cast<std::size_t>(pairs_.j[k])];
-      lo[k] = std::min(a, b);
-      e[k] = {std::max(a, b), kk};
-      ++start[static_cast<std::size_t>(lo[k]) + 1];
-    }
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  std::vector<E> rows(np);
-  for (std::size_t k = 0; k < np; ++k) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(lo[k])]++)] = e[k];
-  std::vector<int> j(np);
-  std::vector<double> h(3 * np), d(np);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::sort(rows.begin() + start[i], rows.begin() + start[i + 1], [](const E& a, const E& b) { return a.j < b.j; });
-    for (int q = start[i]; q < start[i + 1]; ++q) {
-      const auto u = static_cast<std::size_t>(q), k = static_cast<std::size_t>(rows[u].k);
-      j[u] = rows[u].j;
-      d[u] = pair_delta_[k];
-      for (int c = 0; c < 3; ++c) h[3 * u + c] = hist_[3 * k + c];
-    }
-  }
-  pairs_.start.swap(start), pairs_.j.swap(j);
-  hist_.swap(h), pair_delta_.swap(d);
+  return perm;
 }
 
 Particles System::particles() const {
@@ -819,23 +850,48 @@ void System::update_blocks(int nt) {
   // alternate between the threads). Their j's, each once, are the receiving slots, in the order
   // in which block b's pair loop first reads them, so that it reads the ghosts as one stream (in
   // slot order they cost ~50 ns of misses per cross pair on two threads: fourteenth session).
-  xs_.assign(nb, CrossSet{});
+  // On the step's team (with two threads): thread t makes the cross sets of its blocks (t, t + 2,
+  // ...) and fills pair_i_ for its share of the rows; the memory is sized here, by the caller,
+  // and kept between calls (xs_ resized, not made again: no fresh pages; fifteenth session).
+  xs_.resize(nb);
   xchunk_.assign((n + kChunk - 1) / kChunk, 0);
   ghosts_on_ = nt > 1;
-  for (std::size_t b = 0; b + 1 < nb; ++b) {
+  for (std::size_t b = 0; b < nb; ++b) {
     CrossSet& x = xs_[b];
+    x.rx.clear();
+    if (b + 1 == nb) {
+      x.d0 = x.d1 = 0, x.xo.clear(), x.acc.clear(), x.ghost.clear();  // (no block after it)
+      continue;
+    }
     x.d0 = blk_[b + 1], x.d1 = blk_[b + 2];
     x.xo.assign(x.d1 - x.d0, -1);
-    for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
-      const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
-      for (int k = pairs_.start[c0]; k < pairs_.start[c1]; ++k) {
-        const auto j = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]);
-        if (j < x.d0 || j >= x.d1) continue;
-        xchunk_[c0 / kChunk] = 1;
-        int& s = x.xo[j - x.d0];
-        if (s < 0) s = static_cast<int>(x.rx.size()), x.rx.push_back(static_cast<int>(j));
+    x.rx.reserve(x.d1 - x.d0);  // (at most every grain of the target block)
+  }
+  reserve_with_slack(pair_i_, np);
+  pair_i_.resize(np);
+  Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
+  run_on(tm, [&](std::size_t t) {
+    const std::size_t team = tm ? tm->size() : 1;
+    for (std::size_t b = t; b + 1 < nb; b += team) {
+      CrossSet& x = xs_[b];
+      for (std::size_t c0 = blk_[b]; c0 < blk_[b + 1]; c0 += kChunk) {
+        const std::size_t c1 = std::min(c0 + kChunk, blk_[b + 1]);
+        for (int k = pairs_.start[c0]; k < pairs_.start[c1]; ++k) {
+          const auto j = static_cast<std::size_t>(pairs_.j[static_cast<std::size_t>(k)]);
+          if (j < x.d0 || j >= x.d1) continue;
+          xchunk_[c0 / kChunk] = 1;
+          int& s = x.xo[j - x.d0];
+          if (s < 0) s = static_cast<int>(x.rx.size()), x.rx.push_back(static_cast<int>(j));
+        }
       }
     }
+    int* const PI = pair_i_.data();
+    const int* const S = pairs_.start.data();
+    for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i)
+      std::fill(PI + S[i], PI + S[i + 1], static_cast<int>(i));
+  });
+  for (std::size_t b = 0; b + 1 < nb; ++b) {
+    CrossSet& x = xs_[b];
     x.acc.assign(6 * x.rx.size(), 0.0);
     // Ghosts: with two threads the rows read the receiving grains from copies that their owner
     // writes after its drift (one contiguous stream instead of lines another core has just
@@ -847,9 +903,6 @@ void System::update_blocks(int nt) {
   for (std::size_t c0 = 0; c0 < n; c0 += kChunk)
     most = std::max(most, static_cast<std::size_t>(pairs_.start[std::min(c0 + kChunk, n)] - pairs_.start[c0]));
   cand_.resize(nb);
-  pair_i_.resize(np);
-  for (std::size_t i = 0; i < n; ++i)
-    std::fill(pair_i_.begin() + pairs_.start[i], pair_i_.begin() + pairs_.start[i + 1], static_cast<int>(i));
   for (auto& c : cand_) c.resize(most);
   slots_.assign(nb, ThreadSlot{});
   blk_threads_ = nt;
@@ -1828,8 +1881,8 @@ void System::load(std::istream& is) {
     w.fx = get<double>(is), w.fy = get<double>(is), w.fz = get<double>(is);
   }
   for (auto* v : p.arrays()) get_vec(is, *v);
-  get_vec(is, pairs_.start), get_vec(is, pairs_.j), get_vec(is, pair_cn_), get_vec(is, hist_);
-  get_vec(is, pair_f_), get_vec(is, pair_delta_);
+  get_vec(is, pairs_.start), get_vec(is, pairs_.j, true), get_vec(is, pair_cn_, true), get_vec(is, hist_, true);
+  get_vec(is, pair_f_, true), get_vec(is, pair_delta_, true);
   get_vec(is, x_ref_), get_vec(is, y_ref_), get_vec(is, z_ref_);
   get_vec(is, wall_contacts_);
   get_vec(is, fox_), get_vec(is, foy_), get_vec(is, foz_);

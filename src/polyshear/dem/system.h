@@ -219,11 +219,6 @@ class System {
     const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
     return two_xi * std::sqrt(m_eff * params.kn);
   }
-  /// After a rebuild's swap: releases the large per-pair buffers of the list before the last
-  /// (history, force: 24 bytes per pair) and keeps the small ones (j, c_n, overlap: 20 bytes per
-  /// pair) for the next rebuild. Held between rebuilds, the large ones cost ~0.08 KiB per grain of
-  /// the 1 KiB memory target (peak RSS) for ~0.3 % of the time.
-  void release_large_rebuild_buffers() { std::vector<double>().swap(rb_h_), std::vector<double>().swap(rb_f_); }
   void check_state() const;
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
@@ -232,11 +227,9 @@ class System {
   Team* team_for(std::size_t n);
   void update_blocks(int nt);
   /// Moves the grains (and every per-grain array) to the slots of spatial_order(); returns the
-  /// new slot of every old slot.
+  /// old slot of every new slot (the Verlet list keeps the old slots until the rebuild that
+  /// follows, whose history merge maps them).
   std::vector<int> sort_storage();
-  /// Renumbers the Verlet list and its history and overlaps by the new slots ns (the rows then
-  /// keep i < j, sorted by j), so that the rebuild's history merge finds them.
-  void renumber_pairs(const std::vector<int>& ns);
 
   PairList pairs_;
   std::vector<double> pair_cn_;        // damping coefficient per listed pair
@@ -245,9 +238,10 @@ class System {
   std::vector<double> pair_delta_;     // overlap per listed pair (0 when not touching)
   // The buffers of the list before the last (rebuild_if_needed builds into them and swaps).
   PairList rb_list_;
-  std::vector<double> rb_cn_, rb_h_, rb_f_, rb_delta_;
+  std::vector<double> rb_cn_, rb_h_, rb_delta_;
   // Scratch of partial_rebuild: the largest displacements, the fast grains, the new pairs.
   std::vector<std::pair<double, int>> pr_top_;
+  std::vector<std::vector<std::pair<double, int>>> pr_tops_;  // per thread
   std::vector<int> pr_fast_;
   std::vector<std::pair<int, int>> pr_add_;
   std::vector<std::size_t> pr_at_;  // the insertion points of pr_add_ in the list
