@@ -17,19 +17,8 @@ namespace polyshear::dem {
 
 namespace {
 
-/// A grain as the search reads it (one stream per level, in cell order).
-struct Member {
-  double x, y, z, r;
-};
-
-struct Level {
-  double r_max = 0;
-  double cell = 0;  // requested cell width
-  int nx = 1, ny = 1, nz = 1;
-  double wx = 1, wy = 1, wz = 1, z0 = 0;
-  std::vector<int> cell_start, items;  // counting-sorted members
-  std::vector<Member> at;              // the members' centres and radii, in the order of items
-};
+using Member = detail::SearchMember;
+using Level = detail::SearchLevel;
 
 inline int cell_coord(double v, double w, int n) {
   int c = static_cast<int>(std::floor(v / w));
@@ -57,7 +46,7 @@ void on_threads(int threads, const TeamRun* run, Job&& job) {
 /// The CSR list of the pairs found (in any order, over any number of vectors): counting sort by
 /// row, then every row sorted by j, so the result does not depend on the search order.
 void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>>>& found, PairList& out, int threads,
-                const TeamRun* run = nullptr) {
+                const TeamRun* run = nullptr, std::vector<int>* fill_buf = nullptr) {
   out.start.assign(n + 1, 0);
   std::size_t total = 0;
   for (const auto& pairs : found) {
@@ -65,8 +54,10 @@ void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>
     for (const auto& pr : pairs) ++out.start[static_cast<std::size_t>(pr.first) + 1];
   }
   for (std::size_t i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
-  out.j.assign(total, 0);
-  std::vector<int> fill(out.start.begin(), out.start.end() - 1);
+  out.j.resize(total);  // (every entry is written below)
+  std::vector<int> own_fill;
+  std::vector<int>& fill = fill_buf ? *fill_buf : own_fill;
+  fill.assign(out.start.begin(), out.start.end() - 1);
   for (const auto& pairs : found)
     for (const auto& pr : pairs) out.j[static_cast<std::size_t>(fill[static_cast<std::size_t>(pr.first)]++)] = pr.second;
   int* const J = out.j.data();
@@ -124,7 +115,10 @@ std::vector<int> spatial_order(const Particles& p, const Box& box) {
   return perm;
 }
 
-void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads, const TeamRun* run) {
+void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads, const TeamRun* run,
+                 PairSearchScratch* scratch) {
+  PairSearchScratch own;
+  PairSearchScratch& w = scratch ? *scratch : own;
   const std::size_t n = p.size();
   const std::size_t hint = std::max(out.j.size(), out.j.capacity());  // e.g. the previous list size
   if (n == 0) {
@@ -140,8 +134,14 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
     throw UsageError("box too small: periodic lengths must be at least 2 (d_max + skin) = " +
                      std::to_string(2 * reach) + " m");
   const int n_levels = 1 + static_cast<int>(std::floor(std::log2(rmax / rmin) + 1e-12));
-  std::vector<int> level(n);
-  std::vector<Level> lv(static_cast<std::size_t>(n_levels));
+  std::vector<int>& level = w.level;
+  level.resize(n);  // (every entry is written below)
+  std::vector<Level>& lv = w.lv;
+  lv.resize(static_cast<std::size_t>(n_levels));
+  for (Level& g : lv) {  // (the defaults, keeping the vectors' memory)
+    g.r_max = g.cell = 0, g.nx = g.ny = g.nz = 1, g.wx = g.wy = g.wz = 1, g.z0 = 0;
+    g.cell_start.clear(), g.items.clear(), g.at.clear();
+  }
   std::vector<std::size_t> count(lv.size(), 0);
   double zlo = p.z[0], zhi = p.z[0];
   for (std::size_t i = 0; i < n; ++i) {
@@ -177,7 +177,8 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
     g.cell_start.assign(ncell + 1, 0);
     g.items.assign(count[L], 0);
   }
-  std::vector<std::size_t> cell_of(n);
+  std::vector<std::size_t>& cell_of = w.cell_of;
+  cell_of.resize(n);  // (every entry is written below)
   for (std::size_t i = 0; i < n; ++i) {
     Level& g = lv[static_cast<std::size_t>(level[i])];
     const int cx = cell_coord(p.x[i], g.wx, g.nx), cy = cell_coord(p.y[i], g.wy, g.ny);
@@ -189,12 +190,10 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
     for (std::size_t c = 1; c < g.cell_start.size(); ++c) g.cell_start[c] += g.cell_start[c - 1];
   }
   {
-    std::vector<std::vector<int>> fill(lv.size());
-    for (std::size_t L = 0; L < lv.size(); ++L)
-      fill[L].assign(lv[L].cell_start.begin(), lv[L].cell_start.empty() ? lv[L].cell_start.begin() : lv[L].cell_start.end() - 1);
+    for (Level& g : lv) g.fill.assign(g.cell_start.begin(), g.cell_start.empty() ? g.cell_start.begin() : g.cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
-      const auto L = static_cast<std::size_t>(level[i]);
-      lv[L].items[static_cast<std::size_t>(fill[L][cell_of[i]]++)] = static_cast<int>(i);
+      Level& g = lv[static_cast<std::size_t>(level[i])];
+      g.items[static_cast<std::size_t>(g.fill[cell_of[i]]++)] = static_cast<int>(i);
     }
     for (auto& g : lv) {
       g.at.resize(g.items.size());
@@ -208,10 +207,12 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   // (finish_csr makes the same list from any split).
   const bool le = box.lees_edwards && box.periodic_z;
   const double hlx = 0.5 * box.lx, hly = 0.5 * box.ly, hlz = 0.5 * box.lz;
-  // (Fresh per call: kept between calls in a thread_local, the page faults of a build, ~4 % of
-  // its time, went away, but the peak RSS of a 5000-grain run rose by ~0.15 KiB per grain; tenth
-  // session, docs/performance.md.)
-  std::vector<std::vector<std::pair<int, int>>> found(static_cast<std::size_t>(nt));
+  // (The pair vectors are the scratch's: kept between calls by System, not in a thread_local,
+  // whose copies in the threads raised the peak RSS of a 5000-grain run by ~0.15 KiB per grain in
+  // the tenth session.)
+  std::vector<std::vector<std::pair<int, int>>>& found = w.found;
+  found.resize(static_cast<std::size_t>(nt));
+  for (auto& v : found) v.clear();
   auto search = [&](const std::size_t t, const std::size_t team) {
   std::vector<std::pair<int, int>>& pairs = found[t];
   pairs.reserve((hint + hint / 4) / team + 16);
@@ -379,7 +380,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   pairs.insert(pairs.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(nb));
   };
   on_threads(nt, run, search);
-  finish_csr(n, found, out, nt, run);
+  finish_csr(n, found, out, nt, run, &w.row_fill);
 }
 
 void build_pairs_brute_force(const Particles& p, const Box& box, double skin, PairList& out) {

@@ -13,6 +13,7 @@
 /// largest displacements since the build (plus the travel of the periodic images) sum to less
 /// than `skin` (System::step; System::partial_rebuild_max refreshes a few fast grains alone).
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "polyshear/dem/particles.h"
@@ -30,12 +31,43 @@ struct PairList {
 /// System's persistent team).
 using TeamRun = std::function<void(const std::function<void(std::size_t)>&)>;
 
+namespace detail {
+/// A grain as the search reads it (one stream per level, in cell order).
+struct SearchMember {
+  double x, y, z, r;
+};
+/// One level of the hierarchical grid.
+struct SearchLevel {
+  double r_max = 0;
+  double cell = 0;  // requested cell width
+  int nx = 1, ny = 1, nz = 1;
+  double wx = 1, wy = 1, wz = 1, z0 = 0;
+  std::vector<int> cell_start, items;  // counting-sorted members
+  std::vector<SearchMember> at;        // the members' centres and radii, in the order of items
+  std::vector<int> fill;               // (scratch of the counting sort)
+};
+}  // namespace detail
+
+/// The memory of build_pairs (its grids, per-grain arrays and per-thread pair vectors), kept by
+/// a caller that builds often so that every build after the first writes into pages it has
+/// touched before (a fresh page costs ~8 us to fault in on this VM: ~0.25 KiB per grain, ~1 ms
+/// per build at 20000 grains; fifteenth session). Holds no state between builds: the list does
+/// not depend on it.
+struct PairSearchScratch {
+  std::vector<int> level;
+  std::vector<std::size_t> cell_of;
+  std::vector<detail::SearchLevel> lv;
+  std::vector<std::vector<std::pair<int, int>>> found;  // per thread
+  std::vector<int> row_fill;
+};
+
 /// Builds the pair list with the hierarchical grid. Requires lx, ly (and lz when periodic) of at
 /// least 2 (2 r_max + skin), so that a pair interacts through at most one periodic image.
 /// Throws UsageError otherwise. threads: threads of the search (the list is the same for every
 /// value), those of `run` when given (it must run `threads` of them), otherwise OpenMP's.
+/// scratch: the memory to reuse (none: fresh memory per call).
 void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads = 1,
-                 const TeamRun* run = nullptr);
+                 const TeamRun* run = nullptr, PairSearchScratch* scratch = nullptr);
 
 /// Spatial order of the grains (storage sorting, issue 4): a permutation perm with perm[s] = the
 /// current index of the grain that goes to slot s: by quarter of the box in z (so that the pair

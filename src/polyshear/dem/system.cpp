@@ -669,7 +669,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
   // page-faulting fresh vectors (eighth session).
   PairList& fresh = rb_list_;
   reserve_with_slack(fresh.j, pairs_.size());  // size hint for build_pairs
-  build_pairs(p, box, skin, fresh, nt, tm ? &team_run : nullptr);
+  build_pairs(p, box, skin, fresh, nt, tm ? &team_run : nullptr, &search_scratch_);
   const std::size_t np = fresh.size();
   // Every per-pair array of the new list in one pass on the team (each thread over the pairs of
   // its grains): c_n (pair_damping, with xi(e_n) computed once), a zero force, and with a

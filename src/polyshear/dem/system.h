@@ -239,6 +239,7 @@ class System {
   // The buffers of the list before the last (rebuild_if_needed builds into them and swaps).
   PairList rb_list_;
   std::vector<double> rb_cn_, rb_h_, rb_delta_;
+  PairSearchScratch search_scratch_;  // the neighbour search's memory (build_pairs)
   // Scratch of partial_rebuild: the largest displacements, the fast grains, the new pairs.
   std::vector<std::pair<double, int>> pr_top_;
   std::vector<std::vector<std::pair<double, int>>> pr_tops_;  // per thread
