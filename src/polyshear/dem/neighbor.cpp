@@ -62,8 +62,17 @@ void finish_csr(std::size_t n, const std::vector<std::vector<std::pair<int, int>
     for (const auto& pr : pairs) out.j[static_cast<std::size_t>(fill[static_cast<std::size_t>(pr.first)]++)] = pr.second;
   int* const J = out.j.data();
   const int* const S = out.start.data();
+  // The rows are short (1-2 pairs on average in a dense packing): an insertion sort, inline
+  // (std::sort per row cost ~20 ns of call and set-up each: ~0.3 ms per build at 20000 grains;
+  // fifteenth session).
   on_threads(threads, run, [&](std::size_t t, std::size_t team) {
-    for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) std::sort(J + S[i], J + S[i + 1]);
+    for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i)
+      for (int a = S[i] + 1; a < S[i + 1]; ++a) {
+        const int v = J[a];
+        int b = a;
+        for (; b > S[i] && J[b - 1] > v; --b) J[b] = J[b - 1];
+        J[b] = v;
+      }
   });
 }
 
@@ -142,16 +151,33 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
     g.r_max = g.cell = 0, g.nx = g.ny = g.nz = 1, g.wx = g.wy = g.wz = 1, g.z0 = 0;
     g.cell_start.clear(), g.items.clear(), g.at.clear();
   }
+  // The grains' levels, and per level the count and the largest radius, with the z range: each
+  // thread over its range of grains, then the threads' parts combined (sums, minima and maxima:
+  // the same values for any split). Here and below, the per-grain loops of the set-up run on the
+  // threads of the search (~0.3 ms per build at 20000 grains on one thread; fifteenth session).
+  struct Part {
+    std::vector<std::size_t> count;
+    std::vector<double> r_max;
+    double zlo, zhi;
+  };
+  std::vector<Part> part(static_cast<std::size_t>(nt), Part{std::vector<std::size_t>(lv.size(), 0), std::vector<double>(lv.size(), 0.0), p.z[0], p.z[0]});
+  on_threads(nt, run, [&](std::size_t t, std::size_t team) {
+    Part& q = part[t];
+    for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
+      int L = static_cast<int>(std::floor(std::log2(p.radius[i] / rmin) + 1e-12));
+      L = std::clamp(L, 0, n_levels - 1);
+      level[i] = L;
+      q.r_max[static_cast<std::size_t>(L)] = std::max(q.r_max[static_cast<std::size_t>(L)], p.radius[i]);
+      ++q.count[static_cast<std::size_t>(L)];
+      q.zlo = std::min(q.zlo, p.z[i]);
+      q.zhi = std::max(q.zhi, p.z[i]);
+    }
+  });
   std::vector<std::size_t> count(lv.size(), 0);
   double zlo = p.z[0], zhi = p.z[0];
-  for (std::size_t i = 0; i < n; ++i) {
-    int L = static_cast<int>(std::floor(std::log2(p.radius[i] / rmin) + 1e-12));
-    L = std::clamp(L, 0, n_levels - 1);
-    level[i] = L;
-    lv[static_cast<std::size_t>(L)].r_max = std::max(lv[static_cast<std::size_t>(L)].r_max, p.radius[i]);
-    ++count[static_cast<std::size_t>(L)];
-    zlo = std::min(zlo, p.z[i]);
-    zhi = std::max(zhi, p.z[i]);
+  for (const Part& q : part) {
+    for (std::size_t L = 0; L < lv.size(); ++L) count[L] += q.count[L], lv[L].r_max = std::max(lv[L].r_max, q.r_max[L]);
+    zlo = std::min(zlo, q.zlo), zhi = std::max(zhi, q.zhi);
   }
   for (std::size_t L = 0; L < lv.size(); ++L) {
     Level& g = lv[L];
@@ -179,13 +205,15 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
   }
   std::vector<std::size_t>& cell_of = w.cell_of;
   cell_of.resize(n);  // (every entry is written below)
-  for (std::size_t i = 0; i < n; ++i) {
-    Level& g = lv[static_cast<std::size_t>(level[i])];
-    const int cx = cell_coord(p.x[i], g.wx, g.nx), cy = cell_coord(p.y[i], g.wy, g.ny);
-    const int cz = cell_coord(p.z[i] - g.z0, g.wz, g.nz);
-    cell_of[i] = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx;
-    ++g.cell_start[cell_of[i] + 1];
-  }
+  on_threads(nt, run, [&](std::size_t t, std::size_t team) {
+    for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
+      const Level& g = lv[static_cast<std::size_t>(level[i])];
+      const int cx = cell_coord(p.x[i], g.wx, g.nx), cy = cell_coord(p.y[i], g.wy, g.ny);
+      const int cz = cell_coord(p.z[i] - g.z0, g.wz, g.nz);
+      cell_of[i] = (static_cast<std::size_t>(cz) * g.ny + cy) * g.nx + cx;
+    }
+  });
+  for (std::size_t i = 0; i < n; ++i) ++lv[static_cast<std::size_t>(level[i])].cell_start[cell_of[i] + 1];
   for (auto& g : lv) {
     for (std::size_t c = 1; c < g.cell_start.size(); ++c) g.cell_start[c] += g.cell_start[c - 1];
   }
@@ -195,13 +223,16 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       Level& g = lv[static_cast<std::size_t>(level[i])];
       g.items[static_cast<std::size_t>(g.fill[cell_of[i]]++)] = static_cast<int>(i);
     }
-    for (auto& g : lv) {
-      g.at.resize(g.items.size());
-      for (std::size_t q = 0; q < g.items.size(); ++q) {
-        const auto j = static_cast<std::size_t>(g.items[q]);
-        g.at[q] = {p.x[j], p.y[j], p.z[j], p.radius[j]};
+    for (auto& g : lv) g.at.resize(g.items.size());
+    on_threads(nt, run, [&](std::size_t t, std::size_t team) {
+      for (auto& g : lv) {
+        const std::size_t m = g.items.size();
+        for (std::size_t q = m * t / team; q < m * (t + 1) / team; ++q) {
+          const auto j = static_cast<std::size_t>(g.items[q]);
+          g.at[q] = {p.x[j], p.y[j], p.z[j], p.radius[j]};
+        }
       }
-    }
+    });
   }
   // Search: grains split into contiguous ranges, one per thread, each with its own pair vector
   // (finish_csr makes the same list from any split).

@@ -1799,6 +1799,12 @@ void System::run(std::int64_t k) {
 ContactSet System::contacts() const {
   ContactSet s;
   const std::size_t n = p.size();
+  // Sized once (grown by push_back, the ten vectors cost ~150 page faults per call at 20000
+  // grains, ~1 ms: fifteenth session).
+  std::size_t m = wall_contacts_.size();
+  for (const double d : pair_delta_) m += d > 0 ? 1 : 0;
+  for (auto* v : {&s.i, &s.j, &s.wall}) v->reserve(m);
+  for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.overlap}) v->reserve(m);
   auto push = [&](int i, int j, int w, double fx, double fy, double fz, double lx, double ly,
                   double lz, double d) {
     s.i.push_back(i), s.j.push_back(j), s.wall.push_back(w);
