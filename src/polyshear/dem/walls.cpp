@@ -78,9 +78,8 @@ void features_of_period(const Wall& w, long k, double u, double hz, double r,
     if (!(t > 0 && t < 1)) continue;  // the closest point is a vertex: not a face contact
     const double qx = ax + t * ex, qh = ah + t * eh;
     const double dx = qx - u, dh = qh - hz;
-    // Grain side: the outward normal of a face (towards the grains) is (-eh, ex)/len.
-    const double side_dist = ((u - ax) * (-eh) + (hz - ah) * ex) / std::sqrt(len2);
-    if (side_dist <= 0) continue;  // centre behind the face
+    // (The centre is on the grains' side of the face, whose outward normal is (-eh, ex) / len:
+    // cross > 0 above.)
     const double d2 = dx * dx + dh * dh;
     if (d2 >= r * r) continue;
     const double d = std::sqrt(d2);
