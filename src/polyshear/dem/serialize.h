@@ -33,13 +33,16 @@ T get(std::istream& is) {
   if (!is) throw RuntimeFailure("checkpoint: truncated or unreadable file");
   return v;
 }
-/// Reads a vector; with `slack`, its capacity has room for 1/64 and 64 elements more (per-pair
-/// arrays, which the partial rebuilds grow: System's reserve_with_slack).
+/// The capacity a growing per-pair array is given for `count` elements: 1/64 and 64 more, so that
+/// the partial rebuilds that follow, each adding a few pairs, insert without a reallocation
+/// (System's reserve_with_slack, and get_vec with slack).
+inline std::size_t capacity_with_slack(std::size_t count) { return count + count / 64 + 64; }
+/// Reads a vector; with `slack`, its capacity is capacity_with_slack of its length.
 template <class T>
 void get_vec(std::istream& is, std::vector<T>& v, bool slack = false) {
   const auto n = get<std::uint64_t>(is);
   if (n > (std::uint64_t(1) << 40)) throw RuntimeFailure("checkpoint: corrupt vector length");
-  if (slack) v.reserve(static_cast<std::size_t>(n + n / 64 + 64));
+  if (slack) v.reserve(capacity_with_slack(static_cast<std::size_t>(n)));
   v.resize(static_cast<std::size_t>(n));
   if (n) is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!is) throw RuntimeFailure("checkpoint: truncated or unreadable file");

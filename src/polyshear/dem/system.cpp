@@ -419,13 +419,13 @@ inline double axis_gap(double p, double lo, double hi, double L, bool periodic) 
   return g;
 }
 
-/// Room for `count` elements in a per-pair array, with slack (1/64 and 64 more) when it must
-/// grow, so that the partial rebuilds that follow, each adding a few pairs, insert without a
-/// reallocation. (Reallocated at the first partial rebuild after every full one, the arrays' new
-/// memory cost ~0.6 ms of page faults per partial rebuild at 20000 grains: fifteenth session.)
+/// Room for `count` elements in a per-pair array, with slack when it must grow
+/// (capacity_with_slack, serialize.h). (Reallocated at the first partial rebuild after every
+/// full one, the arrays' new memory cost ~0.6 ms of page faults per partial rebuild at 20000
+/// grains: fifteenth session.)
 template <class V>
 void reserve_with_slack(V& v, std::size_t count) {
-  if (v.capacity() < count) v.reserve(count + count / 64 + 64);
+  if (v.capacity() < count) v.reserve(capacity_with_slack(count));
 }
 }  // namespace
 
