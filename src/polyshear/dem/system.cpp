@@ -637,6 +637,11 @@ bool System::partial_rebuild() {
     const auto ob = static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), a) - blk_.begin()) - 1;
     keep = static_cast<std::size_t>(add[u].second) < blk_[ob + 1];
   }
+  if (keep && ghosts_on_) {
+    // (no new pair is a cross pair: each reads j's own record)
+    make_room(pair_jr_, 1), shift(pair_jr_, 1);
+    for (std::size_t u = 0; u < na; ++u) pair_jr_[at[u] + u] = add[u].second;
+  }
   if (keep) {
     make_room(pair_i_, 1), shift(pair_i_, 1);
     for (std::size_t u = 0; u < na; ++u) pair_i_[at[u] + u] = add[u].first;
@@ -761,7 +766,9 @@ std::vector<int> System::sort_storage() {
     }
   }
   auto permute = [&](auto& v) {
-    if (v.size() != n) return;  // not in use (e.g. before the first evaluation)
+    // (Not in use, e.g. before the first evaluation: empty. pack_ and vel_: the grains' records
+    // are the first n, the ghosts after them are made again with the list.)
+    if (v.size() < n) return;
     using T = typename std::remove_reference_t<decltype(v)>::value_type;
     T held{};
     std::size_t cur = n;  // (no cycle open)
@@ -860,7 +867,7 @@ void System::update_blocks(int nt) {
     CrossSet& x = xs_[b];
     x.rx.clear();
     if (b + 1 == nb) {
-      x.d0 = x.d1 = 0, x.xo.clear(), x.acc.clear(), x.ghost.clear();  // (no block after it)
+      x.d0 = x.d1 = 0, x.xo.clear(), x.acc.clear();  // (no block after it)
       continue;
     }
     x.d0 = blk_[b + 1], x.d1 = blk_[b + 2];
@@ -890,13 +897,37 @@ void System::update_blocks(int nt) {
     for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i)
       std::fill(PI + S[i], PI + S[i + 1], static_cast<int>(i));
   });
+  // Ghosts: with two threads the rows read the receiving grains from copies that their owner
+  // writes after its drift (one contiguous stream instead of lines another core has just
+  // written), the records after the grains' in pack_ and vel_.
+  std::size_t ng = n;
   for (std::size_t b = 0; b + 1 < nb; ++b) {
     CrossSet& x = xs_[b];
     x.acc.assign(6 * x.rx.size(), 0.0);
-    // Ghosts: with two threads the rows read the receiving grains from copies that their owner
-    // writes after its drift (one contiguous stream instead of lines another core has just
-    // written).
-    x.ghost.resize(ghosts_on_ ? x.rx.size() : 0);
+    x.g0 = ng;
+    if (ghosts_on_) ng += x.rx.size();
+  }
+  pack_.resize(ng), vel_.resize(ng);
+  // The record of j that the pair loop reads for every listed pair (with ghosts): j's own, or
+  // for a cross pair its ghost's; by the thread of the pair's block.
+  if (ghosts_on_) {
+    reserve_with_slack(pair_jr_, np);
+    pair_jr_.resize(np);
+    run_on(tm, [&](std::size_t t) {
+      const std::size_t team = tm ? tm->size() : 1;
+      for (std::size_t b = t; b < nb; b += team) {
+        const CrossSet& x = xs_[b];
+        const auto k0 = static_cast<std::size_t>(pairs_.start[blk_[b]]);
+        const auto k1 = static_cast<std::size_t>(pairs_.start[blk_[b + 1]]);
+        for (std::size_t k = k0; k < k1; ++k) {
+          const int j = pairs_.j[k];
+          const auto ju = static_cast<std::size_t>(j);
+          pair_jr_[k] = ju >= x.d0 && ju < x.d1 ? static_cast<int>(x.g0) + x.xo[ju - x.d0] : j;
+        }
+      }
+    });
+  } else {
+    pair_jr_.clear();
   }
   // Candidate buffers of the pair loop (pair_block): the most pairs of any chunk of rows.
   std::size_t most = 0;
@@ -955,7 +986,7 @@ void System::compute_forces(const Law& law) {
   const auto t_start = Clock::now();
   // Predicted end-of-step velocities for the dashpot (dashpot_velocity, contact_law.h), from the
   // forces F(t) and F(t - dt) (in a step, the drift loop packs them).
-  pack_.resize(n), vel_.resize(n);
+  if (pack_.size() < n) pack_.resize(n), vel_.resize(n);  // (update_blocks adds the ghosts)
   if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
   double vmax1 = 0;  // largest |v|_1 (bounds the wall search)
   for (std::size_t i = 0; i < n; ++i) {
@@ -1023,7 +1054,8 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   double* const CD = chunk_diss_.data();
   const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
   CrossSet& xs = xs_[b];
-  const Ghost* const GH = ghosts_on_ ? xs.ghost.data() : nullptr;  // (two threads)
+  const bool GH = ghosts_on_;  // (two threads: the cross pairs' j from the ghosts, pair_jr_)
+  const int* const PJR = GH ? pair_jr_.data() : nullptr;
   const int* const XO = xs.xo.data();
   double* const XA = xs.acc.data();
   const std::size_t cd0 = xs.d0, cd1 = xs.d1;  // the cross pairs' j: [cd0, cd1)
@@ -1065,10 +1097,10 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // The rows, chunk by chunk in two compiled variants: with cross pairs and without (xchunk_).
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
   // pairs that can do anything in this step: those within the exact reach test of pair_geometry
-  // (the same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz and, with
-  // two threads, cross pairs are always kept), and those that touched before (PD != 0: they must
-  // be cleared). Every other pair would give kind 0 with nothing to clear. The second evaluates the kept pairs in pair
-  // order, each grain's sums therefore in the same order as one pass over the list: the same bits.
+  // (the same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz are always
+  // kept), and those that touched before (PD != 0: they must be cleared). Every other pair would
+  // give kind 0 with nothing to clear. The second evaluates the kept pairs in pair order, each
+  // grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
   const double reach_tol = 1 + 1e-9, sup_tol = 1 + 1e-6;
   const bool sup = reach_extra < HUGE_VAL;
@@ -1084,16 +1116,15 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       const double pz = g.pz ? 1.0 : 0.0, hlx = g.hlx, hly = g.hly, hlz = g.hlz;
       const double lx = g.lx, ly = g.ly, lzp = g.lz * pz, gdt = g.dt;
       const bool le = g.le;
-      // j in [lim, lim1): a cross pair, which the first pass keeps whatever its distance with two
-      // threads (j's record is the other thread's; with one thread it is read as any other).
-      const int lim = kCross && GH ? static_cast<int>(cd0) : INT_MAX, lim1 = static_cast<int>(cd1);
+      // The records the two passes read for j: with two threads, in a chunk with cross pairs,
+      // pair_jr_ (a cross pair's j from its ghost, pack_[xs.g0 + r]); otherwise j's own.
+      const int* const PJD = kCross && GH ? PJR : PJ;
       for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
         int KF[kSlice];
         // The squared distance of the packed records of pair kk (minimum image; dzr the plain z
         // difference), and the pairs kept whatever their distance: touching before (PD != 0:
-        // they must be cleared), Lees-Edwards pairs through z = 0 / lz, and with two threads
-        // the cross pairs.
+        // they must be cleared) and Lees-Edwards pairs through z = 0 / lz.
         auto dist2 = [&](const PackedGrain& pi, const PackedGrain& pj, double& dzr) {
           const double ddx = pj.x - pi.x, ddy = pj.y - pi.y;
           dzr = pj.z - pi.z;
@@ -1110,20 +1141,17 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
         // the exact decision: sup is false). A pair
         // kept by it that the exact test would drop gives kind 0 in the geometry stage with
         // nothing to clear (PD == 0): the same bits. Otherwise the exact decision.
-        // (kKeep: cross pairs kept whatever their distance, with two threads; a compiled
-        // variant, so that the one-thread loop carries no test of it: 1-4 % of a step.)
-        auto decide = [&](auto superset, auto keep_cross) {
+        // (With two threads a cross pair's j belongs to another thread's block, whose records
+        // that thread has just written: its ghost, a copy that thread wrote for this loop,
+        // stands in for it. Keeping every cross pair instead, without reading its j here, and
+        // finding the ghost through xo here each cost ~10 us per block at 20000 grains:
+        // sixteenth session.)
+        auto decide = [&](auto superset) {
           constexpr bool kSup = decltype(superset)::value;
-          constexpr bool kKeep = kCross && decltype(keep_cross)::value;
 #pragma omp simd
           for (int kk = s0; kk < s1; ++kk) {
-            // (A cross pair is kept whatever its distance, and its j belongs to another thread's
-            // block, whose record that thread has just written: i's record stands in for it, so
-            // that no line of another thread's records is read here.)
-            const int j = PJ[kk];
             const PackedGrain& pi = PK[PI[kk]];
-            const bool xk = kKeep && j >= lim && j < lim1;
-            const PackedGrain& pj = PK[xk ? PI[kk] : j];
+            const PackedGrain& pj = PK[PJD[kk]];
             double dzr;
             const double r2 = dist2(pi, pj, dzr);
             bool near;
@@ -1135,16 +1163,11 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
               const double reach = pi.r + pj.r + gdt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
               near = !(r2 > reach * reach * reach_tol);
             }
-            KF[kk - s0] = (near | always(kk, dzr) | xk) ? 1 : 0;
+            KF[kk - s0] = (near | always(kk, dzr)) ? 1 : 0;
           }
         };
-        if (GH) {
-          if (sup) decide(std::true_type{}, std::true_type{});
-          else decide(std::false_type{}, std::true_type{});
-        } else {
-          if (sup) decide(std::true_type{}, std::false_type{});
-          else decide(std::false_type{}, std::false_type{});
-        }
+        if (sup) decide(std::true_type{});
+        else decide(std::false_type{});
         for (int kk = s0; kk < s1; ++kk) {
           CA[nc] = {kk, PI[kk]};
           nc += static_cast<std::size_t>(KF[kk - s0]);
@@ -1167,12 +1190,12 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
           const bool cross = kCross && j >= cd0 && j < cd1;
           const int r = cross ? XO[j - cd0] : -1;
           B.entry[c] = r;
-          const Ghost* const gj = cross && GH ? &GH[r] : nullptr;
-          const PackedGrain& pj = gj ? gj->g : PK[j];
+          const auto jr = static_cast<std::size_t>(PJD[k]);  // (a cross pair's: its ghost)
+          const PackedGrain& pj = PK[jr];
           B.rj[c] = pj.r;
           ContactKinematics ck;
           PairEval o;
-          pair_geometry(g, PK[i], pj, PV[i], gj ? gj->v : PV[j], CN[k], ck, o);
+          pair_geometry(g, PK[i], pj, PV[i], PV[jr], CN[k], ck, o);
           B.stage(c, o, ck, Law::kHistory ? HI + 3 * k : nullptr);
         }
         law.evaluate_batch(B, nbt, g.dt);
@@ -1233,18 +1256,18 @@ void System::fill_ghosts(std::size_t t, std::size_t team) {
     CrossSet& x = xs_[b];
     for (std::size_t r = 0; r < x.rx.size(); ++r) {
       const auto m = static_cast<std::size_t>(x.rx[r]);
-      Ghost& gh = x.ghost[r];
+      const std::size_t gr = x.g0 + r;
 #if defined(__SSE2__)
       // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
       // normal store would first fetch each of them back (one round trip per line).
       const auto* src_g = reinterpret_cast<const __m128i*>(&pack_[m]);
       const auto* src_v = reinterpret_cast<const __m128i*>(&vel_[m]);
-      auto* dst_g = reinterpret_cast<__m128i*>(&gh.g);
-      auto* dst_v = reinterpret_cast<__m128i*>(&gh.v);
+      auto* dst_g = reinterpret_cast<__m128i*>(&pack_[gr]);
+      auto* dst_v = reinterpret_cast<__m128i*>(&vel_[gr]);
       for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_g + w, _mm_load_si128(src_g + w));
       for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_v + w, _mm_load_si128(src_v + w));
 #else
-      gh.g = pack_[m], gh.v = vel_[m];
+      pack_[gr] = pack_[m], vel_[gr] = vel_[m];
 #endif
     }
   }
@@ -1448,7 +1471,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   // step reads `box`; made again after a rebuild, which resets the strain and the travel).
   Box next_box = box;
   if (fuse_next) next_box.advance_le(dt);
-  pack_.resize(n), vel_.resize(n);
+  if (pack_.size() < n) pack_.resize(n), vel_.resize(n);  // (update_blocks adds the ghosts)
   chunk_diss_.resize((n + kChunk - 1) / kChunk);  // every entry is written by the pair loop
   const int nt = threads_for(n);
   update_blocks(nt);

@@ -266,12 +266,6 @@ class System {
   /// step runs on at most kThreadsMax threads (threads_for).
   static constexpr int kThreadsMax = 2;
   static int blocks_for(std::size_t n) { return n < 512 ? 1 : 3; }
-  /// A grain of another block as a block's pair loop reads it (copied by its owner after the
-  /// drift, so that the pair loops read other threads' grains as one contiguous stream).
-  struct alignas(64) Ghost {
-    PackedGrain g;
-    PackedVelocity v;
-  };
   /// What a thread's drift found, for the list check and the pair loop's first pass.
   struct DriftResult {
     double top_a = 0, top_b = 0;  // the two largest squared displacements (m^2)
@@ -294,7 +288,7 @@ class System {
     std::vector<int> xo;       // per grain d0 + m of the target block: its receiving slot (-1: none)
     std::vector<int> rx;       // per receiving slot: the grain (in the order the rows read them)
     std::vector<double> acc;   // per receiving slot: the sums of its cross terms (fx fy fz tx ty tz)
-    std::vector<Ghost> ghost;  // per receiving slot (ghosts_on_)
+    std::size_t g0 = 0;        // ghosts_on_: receiving slot r's ghost is pack_[g0 + r], vel_[g0 + r]
   };
   std::vector<CrossSet> xs_;  // per block
   std::vector<char> xchunk_;  // per chunk of kChunk rows: it has cross pairs (pair_block's variant)
@@ -302,8 +296,12 @@ class System {
   /// cross terms (one addition each: the canonical order, pair_block).
   void add_cross(std::size_t t, std::size_t team);
   // Threads: the receiving grains as the rows of the block before read them (ghosts_on_: two
-  // threads; xs_[b].ghost). One buffer: the pair loops read them before the threads meet after
-  // the pair forces, and their owners write them after that, in the drift (fill_ghosts).
+  // threads), copies that their owner writes after its drift (fill_ghosts), so that the pair
+  // loops read other threads' grains as one contiguous stream. They are the records after the n
+  // grains' in pack_ and vel_ (CrossSet::g0), so that the first pass of the pair loop gathers
+  // a pair's two records from one array whether j is a ghost or not. One buffer: the pair loops
+  // read them before the threads meet after the pair forces, and their owners write them after
+  // that, in the drift.
   bool ghosts_on_ = false;
   // A fused step's tail (step_impl, fuse_next): the next step's drift results per thread, and
   // the first culprit of a failed scan per thread (grain slot, message).
@@ -314,6 +312,7 @@ class System {
     int k, i;  // pair, row grain
   };
   std::vector<int> pair_i_;             // row grain of every listed pair
+  std::vector<int> pair_jr_;            // ghosts_on_: the pack_ record of j (a cross pair's ghost)
   std::vector<std::vector<Cand>> cand_;  // per block: the kept pairs of a chunk (pair_block)
   std::shared_ptr<Team> team_;
   std::vector<double> chunk_diss_;
@@ -332,8 +331,9 @@ class System {
     const double s = std::abs(box.le_strain);
     return (1 + s) * (ua + ub) + 2 * s * r_max_ + box.image_travel;
   }
-  std::vector<PackedGrain> pack_;              // per step: positions, radii, predicted velocities
-  std::vector<PackedVelocity> vel_;            // per step: mid-step velocities (pair kernel)
+  // Per step, the n grains' records and then the ghosts' (ghosts_on_; sized by update_blocks).
+  std::vector<PackedGrain> pack_;              // positions, radii, predicted velocities
+  std::vector<PackedVelocity> vel_;            // mid-step velocities (pair kernel)
   std::vector<double> fox_, foy_, foz_;        // forces of the previous evaluation
   // Wall contacts of the last evaluation, sorted by (i, wall, feature).
   struct WallContact {
