@@ -1251,29 +1251,34 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
 
 void System::fill_ghosts(std::size_t t, std::size_t team) {
   if (!ghosts_on_) return;
-  for (std::size_t b = 0; b + 1 < xs_.size(); ++b) {
-    if ((b + 1) % team != t) continue;  // (the target block's thread)
-    CrossSet& x = xs_[b];
-    for (std::size_t r = 0; r < x.rx.size(); ++r) {
-      const auto m = static_cast<std::size_t>(x.rx[r]);
-      const std::size_t gr = x.g0 + r;
-#if defined(__SSE2__)
-      // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
-      // normal store would first fetch each of them back (one round trip per line).
-      const auto* src_g = reinterpret_cast<const __m128i*>(&pack_[m]);
-      const auto* src_v = reinterpret_cast<const __m128i*>(&vel_[m]);
-      auto* dst_g = reinterpret_cast<__m128i*>(&pack_[gr]);
-      auto* dst_v = reinterpret_cast<__m128i*>(&vel_[gr]);
-      for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_g + w, _mm_load_si128(src_g + w));
-      for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_v + w, _mm_load_si128(src_v + w));
-#else
-      pack_[gr] = pack_[m], vel_[gr] = vel_[m];
-#endif
-    }
-  }
+  for (std::size_t b = 1; b + 1 < blk_.size(); ++b)
+    if (b % team == t) fill_ghost_range(b, blk_[b], blk_[b + 1]);
 #if defined(__SSE2__)
   _mm_sfence();  // (before the barrier that publishes the ghosts)
 #endif
+}
+
+void System::fill_ghost_range(std::size_t b, std::size_t c0, std::size_t c1) {
+  // The receiving grains of block b are those of the cross pairs of block b - 1's rows.
+  const CrossSet& x = xs_[b - 1];
+  const int* const XO = x.xo.data();
+  for (std::size_t m = c0; m < c1; ++m) {
+    const int r = XO[m - x.d0];
+    if (r < 0) continue;
+    const std::size_t gr = x.g0 + static_cast<std::size_t>(r);
+#if defined(__SSE2__)
+    // Non-temporal stores: the ghost lines were last read by the other thread's core, and a
+    // normal store would first fetch each of them back (one round trip per line).
+    const auto* src_g = reinterpret_cast<const __m128i*>(&pack_[m]);
+    const auto* src_v = reinterpret_cast<const __m128i*>(&vel_[m]);
+    auto* dst_g = reinterpret_cast<__m128i*>(&pack_[gr]);
+    auto* dst_v = reinterpret_cast<__m128i*>(&vel_[gr]);
+    for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_g + w, _mm_load_si128(src_g + w));
+    for (int w = 0; w < 4; ++w) _mm_stream_si128(dst_v + w, _mm_load_si128(src_v + w));
+#else
+    pack_[gr] = pack_[m], vel_[gr] = vel_[m];
+#endif
+  }
 }
 
 void System::finish_pairs() {
@@ -1696,12 +1701,18 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
         }
         my_bad |= chunk_bad;
         if (fusing && chunk_bad) name_failure(c0, c1), fusing = false;
-        if (fusing) drift_chunk(next_box, {&p.fx, &p.fy, &p.fz}, {&fox_, &foy_, &foz_}, c0, c1, na);
+        if (fusing) {
+          drift_chunk(next_box, {&p.fx, &p.fy, &p.fz}, {&fox_, &foy_, &foz_}, c0, c1, na);
+          // The chunk's ghosts while its records are in the cache (fill_ghosts).
+          if (team > 1 && ghosts_on_ && b > 0) fill_ghost_range(b, c0, c1);
+        }
       }
     }
     if (fusing) {
       next_drift_[t] = na.result();
-      if (team > 1) fill_ghosts(t, team);
+#if defined(__SSE2__)
+      if (team > 1) _mm_sfence();  // (the ghosts' stores, before the threads meet)
+#endif
     } else if (fuse_next && !fuse_here) {
       // (nothing drifted: this step's state of every own grain is there to be scanned)
       for (std::size_t b = t; b < nb2; b += team) name_failure(blk_[b], blk_[b + 1]);

@@ -197,6 +197,8 @@ class System {
   /// Copies the receiving grains of thread t's blocks (of a team of team threads) into their
   /// ghosts (ghosts_on_).
   void fill_ghosts(std::size_t t, std::size_t team);
+  /// The ghosts of the grains [c0, c1) of block b (b >= 1; fill_ghosts without the fence).
+  void fill_ghost_range(std::size_t b, std::size_t c0, std::size_t c1);
   /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
   template <class Law>
   void wall_forces(const Law& law, double vmax1);
