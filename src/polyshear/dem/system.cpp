@@ -844,6 +844,15 @@ std::vector<std::size_t> System::block_bounds(std::size_t n) {
   return out;
 }
 
+void System::size_records(std::size_t n) {
+  if (pack_.size() >= n) return;
+  // Room for the ghosts that update_blocks adds (typically a few per cent of n), so that adding
+  // them does not move n records to fresh memory (~2.6 ms of page faults at 20000 grains).
+  const std::size_t room = n + n / 4 + 64;
+  if (pack_.capacity() < room) pack_.reserve(room), vel_.reserve(room);
+  pack_.resize(n), vel_.resize(n);
+}
+
 void System::update_blocks(int nt) {
   if (blk_threads_ == nt) return;
   const std::size_t n = p.size(), np = pairs_.size();
@@ -907,6 +916,7 @@ void System::update_blocks(int nt) {
     x.g0 = ng;
     if (ghosts_on_) ng += x.rx.size();
   }
+  reserve_with_slack(pack_, ng), reserve_with_slack(vel_, ng);
   pack_.resize(ng), vel_.resize(ng);
   // The record of j that the pair loop reads for every listed pair (with ghosts): j's own, or
   // for a cross pair its ghost's; by the thread of the pair's block.
@@ -986,7 +996,7 @@ void System::compute_forces(const Law& law) {
   const auto t_start = Clock::now();
   // Predicted end-of-step velocities for the dashpot (dashpot_velocity, contact_law.h), from the
   // forces F(t) and F(t - dt) (in a step, the drift loop packs them).
-  if (pack_.size() < n) pack_.resize(n), vel_.resize(n);  // (update_blocks adds the ghosts)
+  size_records(n);
   if (fox_.size() != n) fox_ = p.fx, foy_ = p.fy, foz_ = p.fz;
   double vmax1 = 0;  // largest |v|_1 (bounds the wall search)
   for (std::size_t i = 0; i < n; ++i) {
@@ -1476,7 +1486,7 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   // step reads `box`; made again after a rebuild, which resets the strain and the travel).
   Box next_box = box;
   if (fuse_next) next_box.advance_le(dt);
-  if (pack_.size() < n) pack_.resize(n), vel_.resize(n);  // (update_blocks adds the ghosts)
+  size_records(n);
   chunk_diss_.resize((n + kChunk - 1) / kChunk);  // every entry is written by the pair loop
   const int nt = threads_for(n);
   update_blocks(nt);

@@ -228,6 +228,8 @@ class System {
   /// step concurrently).
   Team* team_for(std::size_t n);
   void update_blocks(int nt);
+  /// pack_ and vel_ with at least the n grains' records (update_blocks adds the ghosts').
+  void size_records(std::size_t n);
   /// Moves the grains (and every per-grain array) to the slots of spatial_order(); returns the
   /// old slot of every new slot (the Verlet list keeps the old slots until the rebuild that
   /// follows, whose history merge maps them).
