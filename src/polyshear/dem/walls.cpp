@@ -62,7 +62,12 @@ namespace {
 void features_of_period(const Wall& w, long k, double u, double hz, double r,
                         std::vector<WallTouch>& out) {
   const int n = static_cast<int>(w.px.size());
-  const long kk = ((k % w.n_periods) + w.n_periods) % w.n_periods;
+  // The canonical id of a feature found here (its period k mod n_periods; the two integer
+  // divisions only for a feature found: most calls find none; sixteenth session).
+  auto id = [&](int local) {
+    const long kk = ((k % w.n_periods) + w.n_periods) % w.n_periods;
+    return static_cast<int>(kk * w.features_per_period() + local);
+  };
   const double x0 = static_cast<double>(k) * w.period;
   for (int s = 0; s < n; ++s) {  // segment s: vertex s -> vertex s+1 (next period for the last)
     const double ax = x0 + w.px[s], ah = w.ph[s];
@@ -83,7 +88,7 @@ void features_of_period(const Wall& w, long k, double u, double hz, double r,
     const double d2 = dx * dx + dh * dh;
     if (d2 >= r * r) continue;
     const double d = std::sqrt(d2);
-    out.push_back({static_cast<int>(kk * w.features_per_period() + s), r - d, dx / d, dh / d, d});
+    out.push_back({id(s), r - d, dx / d, dh / d, d});
   }
   for (int v = 0; v < n; ++v) {
     if (!w.convex[v]) continue;
@@ -99,15 +104,21 @@ void features_of_period(const Wall& w, long k, double u, double hz, double r,
     const double t_out = ((u - vx) * (cx - vx) + (hz - vh) * (ch - vh));  // <= 0: before face c
     if (t_in < 0 || t_out > 0) continue;
     const double d = std::sqrt(d2);
-    out.push_back({static_cast<int>(kk * w.features_per_period() + n + v), r - d, dx / d, dh / d, d});
+    out.push_back({id(n + v), r - d, dx / d, dh / d, d});
   }
 }
 
 void to_world(const Wall& w, std::vector<WallTouch>& out, std::size_t from) {
   // Heights were measured towards the grains: flip the z component for a wall facing down.
   for (std::size_t q = from; q < out.size(); ++q) out[q].nz *= w.side;
-  std::sort(out.begin() + static_cast<long>(from), out.end(),
-            [](const WallTouch& a, const WallTouch& b) { return a.feature < b.feature; });
+  // By feature id (unique): an insertion sort, the lists are a few features long (std::sort's
+  // call cost more than the sorting; sixteenth session).
+  for (std::size_t q = from + 1; q < out.size(); ++q) {
+    const WallTouch t = out[q];
+    std::size_t e = q;
+    for (; e > from && out[e - 1].feature > t.feature; --e) out[e] = out[e - 1];
+    out[e] = t;
+  }
 }
 
 }  // namespace
@@ -122,7 +133,8 @@ void touching_features(const Wall& w, double x, double z, double r, double lx,
   }
   if (hz - r >= w.h_max) return;
   double u = x - w.x_offset;
-  u -= lx * std::floor(u / lx);
+  // (Without the division well inside [0, lx), where it leaves u unchanged: Box::wrap1's test.)
+  if (!(u >= 0 && u < 0.999999 * lx)) u -= lx * std::floor(u / lx);
   const long k0 = static_cast<long>(std::floor((u - r) / w.period));
   const long k1 = static_cast<long>(std::floor((u + r) / w.period));
   for (long k = k0; k <= k1; ++k) features_of_period(w, k, u, hz, r, out);
