@@ -2,7 +2,10 @@
 # Interleaved before/after rounds on cached packings (docs/performance.md): for every round, every
 # N, every binary and every thread count, one `shear-sim --resume WORK/poly-le<N>.ckpt` run; prints
 # the wall ns per particle-step and the time split of the shear summary line, and the md5 of the
-# TSV series (equal md5 = byte-identical results).
+# TSV series (equal md5 = byte-identical results). At the end, per N and thread count, every
+# binary's median and quartiles over the rounds and, for every binary after the first, the
+# median and quartiles of its ratio to the first binary in the same round (with 3 rounds the
+# quartiles are the extremes).
 #
 # Usage: bench/ab.sh SHEAR_SIM_A SHEAR_SIM_B ...      (the binaries to compare)
 #   A binary given as SHEAR_SIM@DIR resumes the packings of DIR instead of WORK (for builds whose
@@ -23,6 +26,7 @@ WORKLOAD=${WORKLOAD:-poly-le}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 printf "%-5s %6s %3s %-28s %9s %8s %-32s %s\n" round N thr binary "ns/p-step" rebuilds "md5 of the TSV" "split % (neighbour pairs walls integrate)"
+k=0  # (the binary's position in the arguments)
 for r in $(seq 1 "$ROUNDS"); do
   for n in $NS; do
     for t in $THREADS; do
@@ -35,7 +39,36 @@ for r in $(seq 1 "$ROUNDS"); do
         rb=$(sed -E 's/.* ([0-9]+) rebuilds, .*/\1/' <<<"$l")
         sp=$(sed -E 's/.*split %: neighbour ([0-9.-]+) pairs ([0-9.-]+) walls ([0-9.-]+) integrate ([0-9.-]+).*/\1 \2 \3 \4/' <<<"$l")
         printf "%-5s %6s %3s %-28s %9s %8s %-32s %s\n" "$r" "$n" "$t" "$(basename "$(dirname "$b")")/$(basename "$b")" "$ns" "$rb" "$(md5sum <"$tmp/o.tsv" | cut -c1-32)" "$sp"
+        printf "%s %s %s %s %s\n" "$r" "$n" "$t" "$k" "$ns" >>"$tmp/rows"
+        k=$((k + 1))
       done
+      k=0
+    done
+  done
+done
+# Per N and thread count: the median ns per particle-step of every binary, and of every binary
+# after the first its ratio to the first one in the same round (paired: the machine's speed
+# changes between rounds more than most effects; sixteenth session), median [first, third
+# quartile] over the rounds (the quartiles: the values ranked (n - 1) / 4 from either end).
+quartiles() {  # values on stdin -> "median [q1, q3]"
+  sort -g | awk '{v[NR] = $1} END {
+    n = NR
+    m = (n % 2) ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2
+    lo = v[int((n - 1) / 4) + 1]; hi = v[n - int((n - 1) / 4)]
+    printf "%.3f [%.3f, %.3f]", m, lo, hi }'
+}
+for n in $NS; do
+  for t in $THREADS; do
+    for ((k = 0; k < $#; k++)); do
+      b=${@:k+1:1}; b=${b%%@*}
+      med=$(awk -v n="$n" -v t="$t" -v k="$k" '$2 == n && $3 == t && $4 == k {print $5}' "$tmp/rows" | quartiles)
+      line="# N = $n  threads $t  $(basename "$(dirname "$b")")/$(basename "$b"): ns/p-step $med"
+      if [ "$k" -gt 0 ]; then
+        ratio=$(awk -v n="$n" -v t="$t" -v k="$k" '$2 == n && $3 == t && $4 == 0 {a[$1] = $5}
+          $2 == n && $3 == t && $4 == k {b[$1] = $5} END {for (r in b) if (r in a) print b[r] / a[r]}' "$tmp/rows" | quartiles)
+        line="$line; / the first binary, paired by round: $ratio"
+      fi
+      echo "$line"
     done
   done
 done
