@@ -1101,8 +1101,8 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       std::fill(TX + e0, TX + e1, 0.0), std::fill(TY + e0, TY + e1, 0.0), std::fill(TZ + e0, TZ + e1, 0.0);
     }
   // The batch's lanes: zeroed once per thread (the law reads every lane of a batch, other kinds
-  // keep their values: zeros at first, then those of earlier pairs), not at every call (25 kB:
-  // ~2 % of a 760-grain cell's step; sixteenth session).
+  // keep their values: zeros at first, then those of earlier pairs), not at every call (25 kB,
+  // three calls per step: ~1 % of a 760-grain cell's run; sixteenth session).
   static thread_local Staged st{};
   // The sums of the cross terms of this block's rows.
   std::fill(xs.acc.begin(), xs.acc.end(), 0.0);
