@@ -404,6 +404,7 @@ void System::initialise() {
   else compute_forces(FrictionlessLaw(params));
   dissipated = d0, wall_work = w0;  // the initial evaluation is not a step
   if (!failure_.empty()) throw RuntimeFailure("initial state: " + failure_);
+  warm_rebuild_buffers();
 }
 
 namespace {
@@ -1946,6 +1947,44 @@ void System::load(std::istream& is) {
   wall_cand_valid_ = false;
   blk_threads_ = -1;
   search_box_.clear();
+  warm_rebuild_buffers();
+}
+
+void System::warm_rebuild_buffers() {
+  // The memory a run's first rebuilds and steps would otherwise fault in, one fresh page at a time
+  // (~8 us each on this VM): the spare list and the neighbour search's scratch (a throwaway
+  // build of the list into them, with the per-thread parts of kThreadsMax threads run one after
+  // the other: the same memory a threaded build uses), the spare per-pair arrays, and the slack
+  // of every per-pair and per-record array. A run loaded from a checkpoint paid ~800 faults at its
+  // first full rebuild at 20000 grains (~6 ms; ~6000 at 1e5); it now pays them here, once, before
+  // its first step (seventeenth session, docs/performance.md). No state changes: the spare
+  // list's contents and the arrays' values beyond their sizes are not read before they are
+  // written again.
+  const std::size_t n = p.size();
+  if (n == 0) return;
+  const TeamRun serial = [](const std::function<void(std::size_t)>& job) {
+    for (std::size_t t = 0; t < static_cast<std::size_t>(kThreadsMax); ++t) job(t);
+  };
+  reserve_with_slack(rb_list_.j, pairs_.size());
+  build_pairs(p, box, skin, rb_list_, kThreadsMax, &serial, &search_scratch_);
+  const std::size_t np = std::max(rb_list_.size(), pairs_.size());
+  // Room for m elements (with slack), every page of it written once; the contents are kept.
+  auto touch = [](auto& v, std::size_t m) {
+    const std::size_t keep = v.size();
+    reserve_with_slack(v, m);
+    v.resize(v.capacity());
+    v.resize(keep);
+  };
+  touch(rb_cn_, np), touch(rb_delta_, np), touch(pair_cn_, np), touch(pair_delta_, np);
+  touch(pair_i_, np), touch(pair_jr_, np);
+  touch(pair_f_, 3 * np);
+  if (frictional()) touch(rb_h_, 3 * np), touch(hist_, 3 * np);
+  // The records and their room for the ghosts of two threads (size_records: n / 4, which the
+  // first steps write with non-temporal stores). Two threads at 20000 grains, against the code
+  // before this function, 8 paired rounds: 0.972 without these lines, 0.952 with them; one
+  // thread keeps 32 bytes per grain more resident.
+  size_records(n);
+  touch(pack_, pack_.capacity()), touch(vel_, vel_.capacity());
 }
 
 }  // namespace polyshear::dem

@@ -222,6 +222,9 @@ class System {
     return two_xi * std::sqrt(m_eff * params.kn);
   }
   void check_state() const;
+  /// Writes once every page of the memory the next rebuilds and steps will use (load() and
+  /// initialise(); no state changes: system.cpp).
+  void warm_rebuild_buffers();
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
   /// The team of n threads (made on first use; copies of a System share it, so copies must not
