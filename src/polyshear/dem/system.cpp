@@ -1111,8 +1111,10 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // The rows, chunk by chunk in two compiled variants: with cross pairs and without (xchunk_).
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
   // pairs that can do anything in this step: those within the exact reach test of pair_geometry
-  // (the same operations, so the same decision; Lees-Edwards pairs through z = 0 / lz are always
-  // kept), and those that touched before (PD != 0: they must be cleared). Every other pair would
+  // (the same operations, so the same decision; for Lees-Edwards pairs through z = 0 / lz, whose
+  // x image the pass wraps without pair_geometry's floor(), a superset; seventeenth session:
+  // they were all kept before, ~5 us per step of block 0 at 20000 grains), and those that
+  // touched before (PD != 0: they must be cleared). Every other pair would
   // give kind 0 with nothing to clear. The second evaluates the kept pairs in pair order, each
   // grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
@@ -1130,24 +1132,29 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       const double pz = g.pz ? 1.0 : 0.0, hlx = g.hlx, hly = g.hly, hlz = g.hlz;
       const double lx = g.lx, ly = g.ly, lzp = g.lz * pz, gdt = g.dt;
       const bool le = g.le;
+      const double le_off = g.le_off, le_vel = g.le_vel, le_reach = gdt * std::abs(g.le_vel);
+      const double lef = le ? 1.0 : 0.0;
       // The records the two passes read for j: with two threads, in a chunk with cross pairs,
       // pair_jr_ (a cross pair's j from its ghost, pack_[xs.g0 + r]); otherwise j's own.
       const int* const PJD = kCross && GH ? PJR : PJ;
       for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
         int KF[kSlice];
-        // The squared distance of the packed records of pair kk (minimum image; dzr the plain z
-        // difference), and the pairs kept whatever their distance: touching before (PD != 0:
-        // they must be cleared) and Lees-Edwards pairs through z = 0 / lz.
-        auto dist2 = [&](const PackedGrain& pi, const PackedGrain& pj, double& dzr) {
-          const double ddx = pj.x - pi.x, ddy = pj.y - pi.y;
-          dzr = pj.z - pi.z;
-          const double dx = near_image_select(ddx, lx, hlx), dy = near_image_select(ddy, ly, hly);
+        // The squared distance of the packed records of pair kk (minimum image), with kz the
+        // image of j in z (Lees-Edwards only: +-1 for a pair through z = 0 / lz, whose x is
+        // then shifted by kz le_offset, as in pair_geometry; 0 otherwise). The x difference
+        // then lies in (-2 lx, 2 lx): two branch-free wraps give its minimum image, which
+        // differs from pair_geometry's floor() form at most in round-off (covered by sup_tol
+        // below). For every other pair the second wrap changes nothing (d - 0 + 0: at most the
+        // sign of a zero, which the square does not see).
+        auto dist2 = [&](const PackedGrain& pi, const PackedGrain& pj, double& kz) {
+          const double ddx0 = pj.x - pi.x, ddy = pj.y - pi.y, dzr = pj.z - pi.z;
+          kz = lef * ((dzr > hlz ? 1.0 : 0.0) - (dzr < -hlz ? 1.0 : 0.0));
+          const double ddx = ddx0 - kz * le_off;
+          const double dx = near_image_select(near_image_select(ddx, lx, hlx), lx, hlx);
+          const double dy = near_image_select(ddy, ly, hly);
           const double dz = near_image_select(dzr, lzp, hlz);
           return dx * dx + dy * dy + dz * dz;
-        };
-        auto always = [&](int kk, double dzr) {
-          return (PD[kk] != 0) | (le & ((dzr > hlz) | (dzr < -hlz)));
         };
         // In a step (sup): a superset of the exact decision without the velocities (4 of its 7
         // gathered fields): dt |dv|_1 <= reach_extra for every pair, and the tolerance 1e-6
@@ -1166,18 +1173,20 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
           for (int kk = s0; kk < s1; ++kk) {
             const PackedGrain& pi = PK[PI[kk]];
             const PackedGrain& pj = PK[PJD[kk]];
-            double dzr;
-            const double r2 = dist2(pi, pj, dzr);
+            double kz;
+            const double r2 = dist2(pi, pj, kz);
             bool near;
             if constexpr (kSup) {
-              const double reach = pi.r + pj.r + reach_extra;
+              // (a pair through z = 0 / lz also moves at the images' velocity: dt |le_velocity|)
+              const double reach = pi.r + pj.r + (reach_extra + std::abs(kz) * le_reach);
               near = !(r2 > reach * reach * sup_tol);
             } else {
-              const double dvx = pi.vx - pj.vx, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
+              const double dvx = pi.vx - pj.vx + kz * le_vel, dvy = pi.vy - pj.vy, dvz = pi.vz - pj.vz;
               const double reach = pi.r + pj.r + gdt * (std::abs(dvx) + std::abs(dvy) + std::abs(dvz));
-              near = !(r2 > reach * reach * reach_tol);
+              near = !(r2 > reach * reach * (kz != 0 ? sup_tol : reach_tol));
             }
-            KF[kk - s0] = (near | always(kk, dzr)) ? 1 : 0;
+            // (and the pairs that touched before, whatever their distance: they must be cleared)
+            KF[kk - s0] = (near | (PD[kk] != 0)) ? 1 : 0;
           }
         };
         if (sup) decide(std::true_type{});
