@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <sstream>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -166,6 +167,50 @@ TEST_SUITE("unit/dem") {
     CHECK(three.j == one.j);
     CHECK(ref.start == one.start);
     CHECK(ref.j == one.j);
+  }
+
+  TEST_CASE("spatial_order: the radix sort gives the order of (z quarter, Morton code, index)") {
+    // An independent definition: the cell coordinates' bits interleaved one at a time (x lowest),
+    // the tuples sorted by comparison. Grains share cells (ties by index), some lie exactly on
+    // the box faces, and a flat box needs more bits per axis than a cube.
+    auto reference = [](const Particles& p, const Box& box) {
+      const std::size_t n = p.size();
+      double zlo = 0, zspan = box.lz;
+      if (!box.periodic_z) {
+        const auto [a, b] = std::minmax_element(p.z.begin(), p.z.end());
+        zlo = *a, zspan = std::max(*b - *a, 1e-300);
+      }
+      double w = std::cbrt(box.lx * box.ly * zspan / static_cast<double>(n));
+      w = std::max({w, box.lx / 2097151.0, box.ly / 2097151.0, zspan / 2097151.0});
+      auto cell = [&](double v) { return static_cast<std::uint64_t>(std::clamp(std::floor(v / w), 0.0, 2097151.0)); };
+      std::vector<std::tuple<int, std::uint64_t, int>> key;
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::uint64_t c[3] = {cell(p.x[i]), cell(p.y[i]), cell(p.z[i] - zlo)};
+        std::uint64_t code = 0;
+        for (int bit = 0; bit < 21; ++bit)
+          for (int a = 0; a < 3; ++a) code |= ((c[a] >> bit) & 1u) << (3 * bit + a);
+        const int q = static_cast<int>(std::clamp(std::floor((p.z[i] - zlo) * (4.0 / zspan)), 0.0, 3.0));
+        key.emplace_back(q, code, static_cast<int>(i));
+      }
+      std::sort(key.begin(), key.end());
+      std::vector<int> perm;
+      for (const auto& k : key) perm.push_back(std::get<2>(k));
+      return perm;
+    };
+    Rng rng(17);
+    for (const auto& [lx, lz, periodic] : {std::tuple{1.0, 1.0, true}, std::tuple{1.0, 3.0, false}, std::tuple{50.0, 0.02, true}}) {
+      Box box;
+      box.lx = box.ly = lx, box.lz = lz, box.periodic_z = periodic;
+      Particles p;
+      for (int i = 0; i < 3000; ++i) {
+        double x = rng.uniform() * lx, y = rng.uniform() * lx, z = rng.uniform() * lz;
+        if (i % 7 == 0) x = p.size() ? p.x.back() : x, y = p.size() ? p.y.back() : y, z = p.size() ? p.z.back() : z;
+        if (i % 11 == 0) x = 0, z = periodic ? 0.0 : z;
+        p.add(x, y, z, 0.01, 2500);
+      }
+      const std::vector<int> got = spatial_order(p, box);
+      CHECK(got == reference(p, box));
+    }
   }
 
   TEST_CASE("storage sorting: slots are a permutation, particles() undoes it, the list is the brute-force one") {

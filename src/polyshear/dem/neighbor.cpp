@@ -1,6 +1,7 @@
 #include "polyshear/dem/neighbor.h"
 
 #include <algorithm>
+#include <bit>
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -95,34 +96,73 @@ inline std::uint64_t spread3(std::uint64_t v) {
 
 }  // namespace
 
-std::vector<int> spatial_order(const Particles& p, const Box& box) {
+void spatial_order(const Particles& p, const Box& box, std::vector<int>& perm, SpatialOrderScratch& w) {
   const std::size_t n = p.size();
-  std::vector<int> perm(n);
-  if (n == 0) return perm;
+  perm.resize(n);
+  if (n == 0) return;
   double zlo = 0, zspan = box.lz;
   if (!box.periodic_z) {
     const auto [a, b] = std::minmax_element(p.z.begin(), p.z.end());
     zlo = *a, zspan = std::max(*b - *a, 1e-300);
   }
   // Cells of about one grain volume (at most 2^21 per side).
-  double w = std::cbrt(box.lx * box.ly * zspan / static_cast<double>(n));
-  w = std::max({w, box.lx / 2097151.0, box.ly / 2097151.0, zspan / 2097151.0});
-  const double iw = 1.0 / w;
+  double cw = std::cbrt(box.lx * box.ly * zspan / static_cast<double>(n));
+  cw = std::max({cw, box.lx / 2097151.0, box.ly / 2097151.0, zspan / 2097151.0});
+  const double iw = 1.0 / cw;
   const auto coord = [iw](double v) {
     return static_cast<std::uint64_t>(std::clamp(std::floor(v * iw), 0.0, 2097151.0));
   };
   // The z quarter first (System::block_bounds: the blocks of the pair loop are then slabs in z),
-  // then the Morton code.
+  // then the Morton code, then the current index. With b bits per cell coordinate the code has
+  // 3b bits, so the quarter above them gives one integer key of 3b + 2 bits in that order; a
+  // stable radix sort of the keys in index order then ties by index: the order of a comparison
+  // sort by (quarter, code, index), ~10x faster at 20000 grains (seventeenth session). Keys
+  // wider than 64 bits (a box more than ~2^20 cells long on a side) take the comparison sort.
   const double iq = 4.0 / zspan;
-  std::vector<std::tuple<int, std::uint64_t, int>> key(n);
+  auto quarter = [&](std::size_t i) {
+    return static_cast<std::uint64_t>(std::clamp(std::floor((p.z[i] - zlo) * iq), 0.0, 3.0));
+  };
+  std::uint64_t cmax = 0;
   for (std::size_t i = 0; i < n; ++i)
-    key[i] = {static_cast<int>(std::clamp(std::floor((p.z[i] - zlo) * iq), 0.0, 3.0)),
-              spread3(coord(p.x[i])) | spread3(coord(p.y[i])) << 1 | spread3(coord(p.z[i] - zlo)) << 2,
-              static_cast<int>(i)};
-  std::sort(key.begin(), key.end());  // by quarter, code, then current index
-  for (std::size_t s = 0; s < n; ++s) perm[s] = std::get<2>(key[s]);
+    cmax = std::max({cmax, coord(p.x[i]), coord(p.y[i]), coord(p.z[i] - zlo)});
+  const int bits = static_cast<int>(std::bit_width(cmax));
+  auto code = [&](std::size_t i) {
+    return spread3(coord(p.x[i])) | spread3(coord(p.y[i])) << 1 | spread3(coord(p.z[i] - zlo)) << 2;
+  };
+  if (3 * bits + 2 > 64) {
+    std::vector<std::tuple<std::uint64_t, std::uint64_t, int>> key(n);
+    for (std::size_t i = 0; i < n; ++i) key[i] = {quarter(i), code(i), static_cast<int>(i)};
+    std::sort(key.begin(), key.end());  // by quarter, code, then current index
+    for (std::size_t s = 0; s < n; ++s) perm[s] = std::get<2>(key[s]);
+    return;
+  }
+  std::vector<std::uint64_t>&key = w.key, &key2 = w.key2;
+  std::vector<int>& idx2 = w.idx2;
+  key.resize(n), key2.resize(n), idx2.resize(n);
+  for (std::size_t i = 0; i < n; ++i) key[i] = quarter(i) << (3 * bits) | code(i), perm[i] = static_cast<int>(i);
+  // LSD radix sort, 11 bits per pass (stable: equal keys keep their order).
+  constexpr int kDigit = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
+  std::vector<std::size_t>& count = w.count;
+  for (int shift = 0; shift < 3 * bits + 2; shift += kDigit) {
+    count.assign(kBuckets + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++count[((key[i] >> shift) & (kBuckets - 1)) + 1];
+    for (std::size_t d = 1; d <= kBuckets; ++d) count[d] += count[d - 1];
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t at = count[(key[i] >> shift) & (kBuckets - 1)]++;
+      key2[at] = key[i], idx2[at] = perm[i];
+    }
+    key.swap(key2), perm.swap(idx2);
+  }
+}
+
+std::vector<int> spatial_order(const Particles& p, const Box& box) {
+  std::vector<int> perm;
+  SpatialOrderScratch w;
+  spatial_order(p, box, perm, w);
   return perm;
 }
+
 
 void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads, const TeamRun* run,
                  PairSearchScratch* scratch) {

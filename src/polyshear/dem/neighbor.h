@@ -14,6 +14,7 @@
 /// than `skin` (System::step; System::partial_rebuild_max refreshes a few fast grains alone).
 #include <functional>
 #include <utility>
+#include <cstdint>
 #include <vector>
 
 #include "polyshear/dem/particles.h"
@@ -75,6 +76,14 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
 /// a grid of cells of about one grain volume each over the box (z over the grains' range when z
 /// is not periodic); ties keep the current order. A pure function of the positions.
 std::vector<int> spatial_order(const Particles& p, const Box& box);
+/// The memory of spatial_order (kept by a caller that sorts often: System::sort_storage).
+struct SpatialOrderScratch {
+  std::vector<std::uint64_t> key, key2;
+  std::vector<int> idx2;
+  std::vector<std::size_t> count;
+};
+/// spatial_order into perm, with the scratch's memory (the same permutation).
+void spatial_order(const Particles& p, const Box& box, std::vector<int>& perm, SpatialOrderScratch& scratch);
 
 /// O(N^2) reference: every pair with gap < skin (minimum image). For tests.
 void build_pairs_brute_force(const Particles& p, const Box& box, double skin, PairList& out);

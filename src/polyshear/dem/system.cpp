@@ -659,8 +659,9 @@ void System::rebuild_if_needed(bool force, bool moved) {
   if (!force && partial_rebuild()) return;
   // With a storage sort the old list keeps the old slots: the merge below maps the new slots back
   // through `from` (new slot -> old slot).
-  std::vector<int> from;
-  if (sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0) from = sort_storage();
+  const bool sorted = sort_every > 0 && n >= kSortMinGrains && rebuilds % sort_every == 0;
+  if (sorted) sort_storage();
+  const std::vector<int>& from = sort_perm_;
   const int nt = threads_for(n);
   // The rebuild's parallel loops run on the step's team (no second pool of OpenMP threads
   // waiting, spinning or sleeping next to it, eleventh session): grains in nt equal ranges.
@@ -698,7 +699,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
   // little between sorts, so the old rows are read nearly in order). No renumbered copy of the
   // old list (its fresh buffers cost ~3 ms of page faults per sort at 20000 grains).
   enum class Carry { kNone, kSameSlots, kOldSlots };
-  const Carry carry = !fr || hist_.empty() ? Carry::kNone : (from.empty() ? Carry::kSameSlots : Carry::kOldSlots);
+  const Carry carry = !fr || hist_.empty() ? Carry::kNone : (!sorted ? Carry::kSameSlots : Carry::kOldSlots);
   for_grains([&](std::size_t i0, std::size_t i1) {
     double *const CN = cn.data(), *const DE = delta.data(), *const F = pair_f_.data(), *const H = h.data();
     const int* const OS = pairs_.start.data();
@@ -746,18 +747,24 @@ void System::rebuild_if_needed(bool force, bool moved) {
   blk_threads_ = -1;
 }
 
-std::vector<int> System::sort_storage() {
+void System::sort_storage() {
   const std::size_t n = p.size();
-  const std::vector<int> perm = spatial_order(p, box);
-  std::vector<int> ns(n);
+  // (Its memory kept between sorts, as the rebuild's: fresh vectors cost ~140 page faults per
+  // sort at 20000 grains, ~1 ms; seventeenth session.)
+  std::vector<int>& perm = sort_perm_;
+  spatial_order(p, box, perm, sort_scratch_);
+  std::vector<int>& ns = sort_ns_;
+  ns.resize(n);
   for (std::size_t s = 0; s < n; ++s) ns[static_cast<std::size_t>(perm[s])] = static_cast<int>(s);
   // In place, cycle by cycle (new v[s] = old v[perm[s]]): the cycles of perm listed once, each
   // as its first slot (stored as ~s) and the slots it takes from; fixed points are left out.
   // (A fresh vector per array cost ~6 ms per sort at 20000 grains, mostly the page faults of ~6
   // MB of new memory: fifteenth session.)
-  std::vector<int> cyc;
+  std::vector<int>& cyc = sort_cyc_;
+  cyc.clear();
   {
-    std::vector<char> seen(n, 0);
+    std::vector<char>& seen = sort_seen_;
+    seen.assign(n, 0);
     for (std::size_t s = 0; s < n; ++s) {
       if (seen[s] || perm[s] == static_cast<int>(s)) continue;
       cyc.push_back(~static_cast<int>(s));
@@ -791,7 +798,6 @@ std::vector<int> System::sort_storage() {
   std::sort(wall_contacts_.begin(), wall_contacts_.end(),
             [](const WallContact& a, const WallContact& b) { return a.before(b); });
   wall_cand_valid_ = false;
-  return perm;
 }
 
 Particles System::particles() const {
@@ -1994,6 +2000,10 @@ void System::warm_rebuild_buffers() {
   // thread keeps 32 bytes per grain more resident.
   size_records(n);
   touch(pack_, pack_.capacity()), touch(vel_, vel_.capacity());
+  if (sort_every > 0 && n >= kSortMinGrains) {  // sort_storage's memory
+    spatial_order(p, box, sort_perm_, sort_scratch_);
+    touch(sort_ns_, n), touch(sort_cyc_, n), touch(sort_seen_, n);
+  }
 }
 
 }  // namespace polyshear::dem

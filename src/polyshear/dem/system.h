@@ -233,10 +233,13 @@ class System {
   void update_blocks(int nt);
   /// pack_ and vel_ with at least the n grains' records (update_blocks adds the ghosts').
   void size_records(std::size_t n);
-  /// Moves the grains (and every per-grain array) to the slots of spatial_order(); returns the
-  /// old slot of every new slot (the Verlet list keeps the old slots until the rebuild that
-  /// follows, whose history merge maps them).
-  std::vector<int> sort_storage();
+  /// Moves the grains (and every per-grain array) to the slots of spatial_order(); sort_perm_
+  /// is then the old slot of every new slot (the Verlet list keeps the old slots until the
+  /// rebuild that follows, whose history merge maps them).
+  void sort_storage();
+  std::vector<int> sort_perm_, sort_ns_, sort_cyc_;  // sort_storage's memory
+  std::vector<char> sort_seen_;
+  SpatialOrderScratch sort_scratch_;
 
   PairList pairs_;
   std::vector<double> pair_cn_;        // damping coefficient per listed pair
