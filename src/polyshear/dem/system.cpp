@@ -602,19 +602,92 @@ bool System::partial_rebuild() {
     reserve_with_slack(v, w * nq);
     v.resize(w * nq);
   };
-  // Old element e with at[u] <= e < at[u + 1] has u + 1 new pairs before it.
-  auto shift = [&](auto& v, std::size_t w) {
-    std::size_t end = np;
-    for (std::size_t u = na; u-- > 0;) {
-      std::copy_backward(v.begin() + static_cast<std::ptrdiff_t>(w * at[u]),
-                         v.begin() + static_cast<std::ptrdiff_t>(w * end),
-                         v.begin() + static_cast<std::ptrdiff_t>(w * (end + u + 1)));
-      end = at[u];
+  // Old element e with at[u] <= e < at[u + 1] has u + 1 new pairs before it: the old elements
+  // [e0, e1) move up, run by run from the end (those before at[0] stay).
+  auto shift_range = [&](auto& v, std::size_t w, std::size_t e0, std::size_t e1) {
+    std::size_t end = e1;
+    for (std::size_t u = na; u-- > 0 && end > e0;) {
+      const std::size_t a0 = std::max(at[u], e0);
+      if (a0 < end)
+        std::copy_backward(v.begin() + static_cast<std::ptrdiff_t>(w * a0), v.begin() + static_cast<std::ptrdiff_t>(w * end),
+                           v.begin() + static_cast<std::ptrdiff_t>(w * (end + u + 1)));
+      end = std::min(end, at[u]);
     }
   };
-  make_room(pairs_.j, 1), make_room(pair_cn_, 1), make_room(pair_delta_, 1), make_room(pair_f_, 3);
-  shift(pairs_.j, 1), shift(pair_cn_, 1), shift(pair_delta_, 1), shift(pair_f_, 3);
-  if (fr) make_room(hist_, 3), shift(hist_, 3);
+  // The blocks that keep the list (below) also keep their threads: with two, each thread moves
+  // the pairs of the rows it owns in the step (for_owned), so that they stay in its core's cache
+  // (serial, at 20000 grains the move took 2.1 ms per 1000 steps on two threads against 0.8 on
+  // one: the other thread's lines; seventeenth session). Thread 0's rows [0, K1) and [K2, np),
+  // thread 1's [K1, K2) (old indices). Each range moves up into its own destinations except for
+  // two overlaps of at most na elements: thread 1's last elements land on the first ones of
+  // [K2, ...), which thread 0 moves before the barrier, and thread 0's rows below K1 land on
+  // thread 1's first c(K1 - 1) elements, which thread 1 copies before the barrier.
+  const std::vector<std::size_t> bounds = block_bounds(n);
+  const int nt_shift = threads_for(n);
+  Team* const tm_shift = nt_shift > 1 && bounds.size() == 2 ? team_for(static_cast<std::size_t>(nt_shift)) : nullptr;
+  const bool keep_blocks = [&] {
+    bool k = blk_threads_ > 0 && blk_.size() >= 2 && pair_i_.size() == np;
+    for (std::size_t u = 0; k && u < na; ++u) {
+      const auto a = static_cast<std::size_t>(add[u].first);
+      const auto ob = static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), a) - blk_.begin()) - 1;
+      k = static_cast<std::size_t>(add[u].second) < blk_[ob + 1];
+    }
+    return k;
+  }();
+  // Every per-pair array (the row index and the ghosts' records only when the blocks are kept).
+  auto each_array = [&](auto&& f) {
+    f(pairs_.j, 1), f(pair_cn_, 1), f(pair_delta_, 1), f(pair_f_, 3);
+    if (fr) f(hist_, 3);
+    if (keep_blocks && ghosts_on_) f(pair_jr_, 1);
+    if (keep_blocks) f(pair_i_, 1);
+  };
+  each_array([&](auto& v, std::size_t w) { make_room(v, w); });
+  if (tm_shift == nullptr) {
+    each_array([&](auto& v, std::size_t w) { shift_range(v, w, 0, np); });
+  } else {
+    // (pairs_.start is still the old one here)
+    const auto K1 = static_cast<std::size_t>(pairs_.start[bounds[0]]), K2 = static_cast<std::size_t>(pairs_.start[bounds[1]]);
+    // Thread 0's last row below K1 lands up to c(K1 - 1) elements into thread 1's range.
+    const std::size_t c1 = K1 == 0 ? 0 : static_cast<std::size_t>(std::upper_bound(at.begin(), at.end(), K1 - 1) - at.begin());
+    const std::size_t h1 = std::min(c1, K2 - K1);
+    std::vector<int> head_i;
+    std::vector<double> head_d;
+    auto head_of = [&](auto& v) -> auto& {
+      if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, int>) return head_i;
+      else return head_d;
+    };
+    run_on(tm_shift, [&](std::size_t t) {
+      if (t == 0) {
+        each_array([&](auto& v, std::size_t w) { shift_range(v, w, K2, np); });
+      } else {
+        each_array([&](auto& v, std::size_t w) {
+          auto& head = head_of(v);
+          head.insert(head.end(), v.begin() + static_cast<std::ptrdiff_t>(w * K1), v.begin() + static_cast<std::ptrdiff_t>(w * (K1 + h1)));
+        });
+      }
+      tm_shift->barrier();
+      if (t == 0) {
+        each_array([&](auto& v, std::size_t w) { shift_range(v, w, 0, K1); });
+      } else {
+        std::size_t used_i = 0, used_d = 0;  // (the heads in each_array's order)
+        each_array([&](auto& v, std::size_t w) {
+          shift_range(v, w, K1 + h1, K2);
+          const auto& head = head_of(v);
+          std::size_t& used = [&]() -> std::size_t& {
+            if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, int>) return used_i;
+            else return used_d;
+          }();
+          for (std::size_t e = K1; e < K1 + h1; ++e) {
+            const auto c = static_cast<std::size_t>(std::upper_bound(at.begin(), at.end(), e) - at.begin());
+            std::copy(head.begin() + static_cast<std::ptrdiff_t>(used + w * (e - K1)),
+                      head.begin() + static_cast<std::ptrdiff_t>(used + w * (e - K1 + 1)),
+                      v.begin() + static_cast<std::ptrdiff_t>(w * (e + c)));
+          }
+          used += w * h1;
+        });
+      }
+    });
+  }
   for (std::size_t u = 0; u < na; ++u) {
     const std::size_t o = at[u] + u;
     const auto a = static_cast<std::size_t>(add[u].first), b = static_cast<std::size_t>(add[u].second);
@@ -628,23 +701,15 @@ bool System::partial_rebuild() {
     while (u < na && static_cast<std::size_t>(add[u].first) < i) ++u;
     pairs_.start[i] += static_cast<int>(u);
   }
-  // The pair loop's blocks stay valid when no new pair crosses a block boundary (the usual case
-  // with one new pair: ~7 % of the pairs cross at 20000 grains): the row of every pair moves with
-  // the insertions, the cross sets (xs_, keyed by j), xchunk_ and the rest are unchanged
-  // (update_blocks remakes every structure: 0.6 ms at 20000 grains; twelfth session).
-  bool keep = blk_threads_ > 0 && blk_.size() >= 2 && pair_i_.size() == np;
-  for (std::size_t u = 0; keep && u < na; ++u) {
-    const auto a = static_cast<std::size_t>(add[u].first);
-    const auto ob = static_cast<std::size_t>(std::upper_bound(blk_.begin(), blk_.end(), a) - blk_.begin()) - 1;
-    keep = static_cast<std::size_t>(add[u].second) < blk_[ob + 1];
-  }
-  if (keep && ghosts_on_) {
+  // The pair loop's blocks stay valid when no new pair crosses a block boundary (keep_blocks:
+  // the usual case with one new pair: ~7 % of the pairs cross at 20000 grains): the row of every
+  // pair moves with the insertions, the cross sets (xs_, keyed by j), xchunk_ and the rest are
+  // unchanged (update_blocks remakes every structure: 0.6 ms at 20000 grains; twelfth session).
+  if (keep_blocks && ghosts_on_) {
     // (no new pair is a cross pair: each reads j's own record)
-    make_room(pair_jr_, 1), shift(pair_jr_, 1);
     for (std::size_t u = 0; u < na; ++u) pair_jr_[at[u] + u] = add[u].second;
   }
-  if (keep) {
-    make_room(pair_i_, 1), shift(pair_i_, 1);
+  if (keep_blocks) {
     for (std::size_t u = 0; u < na; ++u) pair_i_[at[u] + u] = add[u].first;
     for (auto& c : cand_) c.resize(c.size() + na);
   } else {
