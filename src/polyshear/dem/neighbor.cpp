@@ -163,7 +163,6 @@ std::vector<int> spatial_order(const Particles& p, const Box& box) {
   return perm;
 }
 
-
 void build_pairs(const Particles& p, const Box& box, double skin, PairList& out, int threads, const TeamRun* run,
                  PairSearchScratch* scratch) {
   PairSearchScratch own;
