@@ -1178,6 +1178,18 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   static thread_local Staged st{};
   // The sums of the cross terms of this block's rows.
   std::fill(xs.acc.begin(), xs.acc.end(), 0.0);
+#if defined(__SSE2__)
+  // With two threads: every ghost record this block's rows read, requested at once at the
+  // block's start (their owner wrote them with non-temporal stores: they come from memory), so
+  // that they are in the cache when the rows with cross pairs come (~1 % of a two-thread step at
+  // 20000 grains in the fast state, 3 x 8-10 paired rounds: 0.988-0.990; requesting them one to
+  // four chunks ahead of their rows gave nothing, sixteenth session).
+  if (GH)
+    for (std::size_t r = 0; r < xs.rx.size(); ++r) {
+      _mm_prefetch(reinterpret_cast<const char*>(PK + xs.g0 + r), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(PV + xs.g0 + r), _MM_HINT_T0);
+    }
+#endif
   std::size_t my_fail = np;
   // The rows, chunk by chunk in two compiled variants: with cross pairs and without (xchunk_).
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
