@@ -1201,6 +1201,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // give kind 0 with nothing to clear. The second evaluates the kept pairs in pair order, each
   // grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
+  const bool prefetch_j = p.size() >= kPrefetchMinGrains;
   const double reach_tol = 1 + 1e-9, sup_tol = 1 + 1e-6;
   const bool sup = reach_extra < HUGE_VAL;
   // One chunk of rows; kCross: the chunk has cross pairs (xchunk_).
@@ -1289,6 +1290,13 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
       for (std::size_t c0b = 0; c0b < nc; c0b += kBatch) {
         const std::size_t nbt = std::min(nc - c0b, kBatch);
         Staged& B = st;
+#if defined(__SSE2__)
+        // (large systems: the next batch's mid-step velocities of j requested now; below
+        // kPrefetchMinGrains they are in the cache anyway and the requests cost more)
+        if (prefetch_j)
+          for (std::size_t c = c0b + kBatch; c < std::min(nc, c0b + 2 * kBatch); ++c)
+            _mm_prefetch(reinterpret_cast<const char*>(PV + PJD[CA[c].k]), _MM_HINT_T0);
+#endif
         for (std::size_t c = 0; c < nbt; ++c) {
           const auto k = static_cast<std::size_t>(CA[c0b + c].k);
           const auto i = static_cast<std::size_t>(CA[c0b + c].i);

@@ -116,6 +116,12 @@ class System {
   /// checkpoints (which store the slots) continue bitwise.
   int sort_every = kDefaultSortEvery;
   static constexpr std::size_t kSortMinGrains = 512;
+  /// From this many grains on, the pair loop requests the mid-step velocity records of the next
+  /// batch's j in advance (software prefetch). A tuning for this machine (docs/performance.md,
+  /// seventeenth session): at 1e5 grains, whose step (~800 bytes per grain) is several times the
+  /// ~16 MB of L3 one core sees, 0.979 of the time without; at 5000 1.008, at 20000 1.004 on
+  /// one thread and 0.995 on two. The bits do not depend on it.
+  static constexpr std::size_t kPrefetchMinGrains = 50000;
   /// Partial Verlet-list rebuilds (issue 4, docs/performance.md, eighth session): when the list
   /// check fails (gap_bound(u_1, u_2) >= skin, u the displacements since each grain's list
   /// reference, relative to the affine flow of Box::le_strain), but the (k+1)-th and (k+2)-th
