@@ -614,14 +614,14 @@ bool System::partial_rebuild() {
       end = std::min(end, at[u]);
     }
   };
-  // The blocks that keep the list (below) also keep their threads: with two, each thread moves
-  // the pairs of the rows it owns in the step (for_owned), so that they stay in its core's cache
-  // (serial, at 20000 grains the move took 2.1 ms per 1000 steps on two threads against 0.8 on
-  // one: the other thread's lines; seventeenth session). Thread 0's rows [0, K1) and [K2, np),
-  // thread 1's [K1, K2) (old indices). Each range moves up into its own destinations except for
-  // two overlaps of at most na elements: thread 1's last elements land on the first ones of
-  // [K2, ...), which thread 0 moves before the barrier, and thread 0's rows below K1 land on
-  // thread 1's first c(K1 - 1) elements, which thread 1 copies before the barrier.
+  // With two threads, each thread moves the entries of the rows it owns in the step (the pair
+  // loop's blocks), so that they stay in its core's cache (on thread 0 alone the move took 2.1 ms
+  // per 1000 steps at 20000 grains on two threads against 0.8 on one: the other thread's lines;
+  // seventeenth session). Thread 0's rows hold the old entries [0, K1) and [K2, np), thread 1's
+  // [K1, K2). Each range moves up into its own destinations except for two overlaps of at most
+  // na entries: thread 1's last entries land on the first ones of [K2, np), which thread 0 moves
+  // before the barrier, and thread 0's entries below K1 land on thread 1's first c(K1 - 1),
+  // which thread 1 copies before the barrier (c(e): the new pairs inserted at or before e).
   const std::vector<std::size_t> bounds = block_bounds(n);
   const int nt_shift = threads_for(n);
   Team* const tm_shift = nt_shift > 1 && bounds.size() == 2 ? team_for(static_cast<std::size_t>(nt_shift)) : nullptr;
