@@ -466,6 +466,14 @@ TEST_SUITE("unit/measure") {
     c.add(0, 3, {0, 0, 0}, {0, 0, 0}, 1e-3);
     const Slab s{0.0, 1.0, 1.0, 1.0};
     CHECK_THROWS_AS(measure_all(p.view(), c.view(), s, 0.0, 4), std::invalid_argument);
+    // The message names the first bad contact (made only for a failing one).
+    Contacts c2;
+    c2.add(0, -1, {0, 0, 0}, {0, 0, 0}, 1e-3);
+    c2.add(0, 3, {0, 0, 0}, {0, 0, 0}, 1e-3);
+    CHECK_THROWS_WITH(measure_all(p.view(), c2.view(), s, 0.0, 4), "measure_all: contact 1: j out of range [-1, N)");
+    Contacts c3;
+    c3.add(-2, 0, {0, 0, 0}, {0, 0, 0}, 1e-3);
+    CHECK_THROWS_WITH(measure_all(p.view(), c3.view(), s, 0.0, 4), "measure_all: contact 0: i out of range [0, N)");
     CHECK_THROWS_AS(measure_all(p.view(), Contacts{}.view(), Slab{1.0, 0.5, 1.0, 1.0}, 0.0, 4),
                     std::invalid_argument);
     CHECK_THROWS_AS(measure_all(p.view(), Contacts{}.view(), s, 0.0, 0), std::invalid_argument);

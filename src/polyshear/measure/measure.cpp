@@ -40,11 +40,13 @@ void check_lengths(const ParticleView& p, const ContactView& c, const Slab& s, i
            c.lx.size() == m && c.ly.size() == m && c.lz.size() == m && c.overlap.size() == m,
        "contact views must all have length C = " + std::to_string(m));
   need(c.wall_id.empty() || c.wall_id.size() == m, "wall_id must be empty or of length C");
+  // (The messages are made only for a failing contact: made for every contact, they were most of
+  // an output row's measurement, ~1 ms per row at 13000 contacts; seventeenth session.)
   for (std::size_t k = 0; k < m; ++k) {
-    need(c.i[k] >= 0 && static_cast<std::size_t>(c.i[k]) < n,
-         "contact " + std::to_string(k) + ": i out of range [0, N)");
-    need(c.j[k] >= -1 && (c.j[k] < 0 || static_cast<std::size_t>(c.j[k]) < n),
-         "contact " + std::to_string(k) + ": j out of range [-1, N)");
+    if (!(c.i[k] >= 0 && static_cast<std::size_t>(c.i[k]) < n))
+      need(false, "contact " + std::to_string(k) + ": i out of range [0, N)");
+    if (!(c.j[k] >= -1 && (c.j[k] < 0 || static_cast<std::size_t>(c.j[k]) < n)))
+      need(false, "contact " + std::to_string(k) + ": j out of range [-1, N)");
   }
   need(std::isfinite(s.z_lo) && std::isfinite(s.z_hi) && s.z_hi > s.z_lo,
        "slab needs finite z_lo < z_hi");
