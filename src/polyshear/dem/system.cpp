@@ -623,8 +623,7 @@ bool System::partial_rebuild() {
   // before the barrier, and thread 0's entries below K1 land on thread 1's first c(K1 - 1),
   // which thread 1 copies before the barrier (c(e): the new pairs inserted at or before e).
   const std::vector<std::size_t> bounds = block_bounds(n);
-  const int nt_shift = threads_for(n);
-  Team* const tm_shift = nt_shift > 1 && bounds.size() == 2 ? team_for(static_cast<std::size_t>(nt_shift)) : nullptr;
+  Team* const tm_shift = bounds.size() == 2 ? tm : nullptr;  // (the team of the search above)
   const bool keep_blocks = [&] {
     bool k = blk_threads_ > 0 && blk_.size() >= 2 && pair_i_.size() == np;
     for (std::size_t u = 0; k && u < na; ++u) {
@@ -650,8 +649,10 @@ bool System::partial_rebuild() {
     // Thread 0's last row below K1 lands up to c(K1 - 1) elements into thread 1's range.
     const std::size_t c1 = K1 == 0 ? 0 : static_cast<std::size_t>(std::upper_bound(at.begin(), at.end(), K1 - 1) - at.begin());
     const std::size_t h1 = std::min(c1, K2 - K1);
-    std::vector<int> head_i;
-    std::vector<double> head_d;
+    // Thread 1's copies, per element type: the entries of every array in each_array's order, and
+    // how many of them phase two has used.
+    std::pair<std::vector<int>, std::size_t> head_i{};
+    std::pair<std::vector<double>, std::size_t> head_d{};
     auto head_of = [&](auto& v) -> auto& {
       if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, int>) return head_i;
       else return head_d;
@@ -661,7 +662,7 @@ bool System::partial_rebuild() {
         each_array([&](auto& v, std::size_t w) { shift_range(v, w, K2, np); });
       } else {
         each_array([&](auto& v, std::size_t w) {
-          auto& head = head_of(v);
+          auto& head = head_of(v).first;
           head.insert(head.end(), v.begin() + static_cast<std::ptrdiff_t>(w * K1), v.begin() + static_cast<std::ptrdiff_t>(w * (K1 + h1)));
         });
       }
@@ -669,14 +670,9 @@ bool System::partial_rebuild() {
       if (t == 0) {
         each_array([&](auto& v, std::size_t w) { shift_range(v, w, 0, K1); });
       } else {
-        std::size_t used_i = 0, used_d = 0;  // (the heads in each_array's order)
         each_array([&](auto& v, std::size_t w) {
           shift_range(v, w, K1 + h1, K2);
-          const auto& head = head_of(v);
-          std::size_t& used = [&]() -> std::size_t& {
-            if constexpr (std::is_same_v<typename std::decay_t<decltype(v)>::value_type, int>) return used_i;
-            else return used_d;
-          }();
+          auto& [head, used] = head_of(v);
           for (std::size_t e = K1; e < K1 + h1; ++e) {
             const auto c = static_cast<std::size_t>(std::upper_bound(at.begin(), at.end(), e) - at.begin());
             std::copy(head.begin() + static_cast<std::ptrdiff_t>(used + w * (e - K1)),
@@ -2086,8 +2082,8 @@ void System::warm_rebuild_buffers() {
   size_records(n);
   touch(pack_, pack_.capacity()), touch(vel_, vel_.capacity());
   if (sort_every > 0 && n >= kSortMinGrains) {  // sort_storage's memory
-    spatial_order(p, box, sort_perm_, sort_scratch_);
-    touch(sort_ns_, n), touch(sort_cyc_, n), touch(sort_seen_, n);
+    touch(sort_scratch_.key, n), touch(sort_scratch_.key2, n), touch(sort_scratch_.idx2, n);
+    touch(sort_perm_, n), touch(sort_ns_, n), touch(sort_cyc_, n), touch(sort_seen_, n);
   }
 }
 
