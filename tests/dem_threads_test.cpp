@@ -58,97 +58,9 @@ System lattice(double mu, int threads, std::uint64_t seed, int sort_every = 8, b
   return s;
 }
 
-// A periodic column of 10 x 10 x nz grains as lattice()'s (with Lees-Edwards images sliding at
-// 1 m/s when le), in the folded slabs of large systems (slab_order_min_grains 0) and with
-// two_steps allowed at any size (two_step_min_grains 0) when two_step.
-System column(double mu, std::uint64_t seed, int nz, bool le, bool two_step) {
-  Rng rng(seed);
-  const double a = 0.0075, L = 10 * a;
-  System s;
-  s.box = Box{L, L, nz * a, true};
-  if (le) s.box.lees_edwards = true, s.box.le_velocity = 1.0;
-  s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, mu};
-  for (int iz = 0; iz < nz; ++iz)
-    for (int iy = 0; iy < 10; ++iy)
-      for (int ix = 0; ix < 10; ++ix) s.p.add((ix + 0.5) * a, (iy + 0.5) * a, (iz + 0.5) * a, 0.002 + 0.0016 * rng.uniform(), 2500);
-  for (std::size_t i = 0; i < s.p.size(); ++i) {
-    s.p.vx[i] = 5 * (rng.uniform() - 0.5), s.p.vy[i] = 5 * (rng.uniform() - 0.5), s.p.vz[i] = 5 * (rng.uniform() - 0.5);
-    s.p.wy[i] = (rng.uniform() - 0.5) / s.p.radius[i];
-  }
-  for (std::size_t i = 0; i < s.p.size(); i += 97) s.p.vx[i] = 12, s.p.vz[i] = -9;  // (partial rebuilds)
-  s.slab_order_min_grains = 0;
-  s.two_step = two_step;
-  s.two_step_min_grains = 0;
-  start(s, 0.002, 1, 8);
-  return s;
-}
-
-// Every grain's state, the contacts and the counters of a and b are the same bits.
-bool same_bits(const System& a, const System& b) {
-  bool same = a.step_count == b.step_count && a.rebuilds == b.rebuilds && a.partial_rebuilds == b.partial_rebuilds &&
-              a.dissipated == b.dissipated && a.time == b.time && a.box.le_offset == b.box.le_offset;
-  for (std::size_t i = 0; same && i < a.p.size(); ++i)
-    same = a.p.x[i] == b.p.x[i] && a.p.y[i] == b.p.y[i] && a.p.z[i] == b.p.z[i] && a.p.vx[i] == b.p.vx[i] &&
-           a.p.vy[i] == b.p.vy[i] && a.p.vz[i] == b.p.vz[i] && a.p.wx[i] == b.p.wx[i] && a.p.wy[i] == b.p.wy[i] &&
-           a.p.wz[i] == b.p.wz[i] && a.p.fx[i] == b.p.fx[i] && a.p.fz[i] == b.p.fz[i] && a.p.tx[i] == b.p.tx[i] &&
-           a.p.ty[i] == b.p.ty[i] && a.id(i) == b.id(i);
-  const ContactSet ca = a.contacts(), cb = b.contacts();
-  same = same && ca.size() == cb.size();
-  for (std::size_t c = 0; same && c < ca.size(); ++c)
-    same = ca.i[c] == cb.i[c] && ca.j[c] == cb.j[c] && ca.fx[c] == cb.fx[c] && ca.fy[c] == cb.fy[c] &&
-           ca.fz[c] == cb.fz[c] && ca.overlap[c] == cb.overlap[c];
-  return same && a.elastic_energy() == b.elastic_energy();
-}
-
 }  // namespace
 
 TEST_SUITE("unit/dem") {
-  TEST_CASE("two steps per pass: run(k) gives bitwise the plain steps' trajectory, redos and blow-ups included") {
-    // A column 40 grains tall in the folded slabs: the second step's rows run a few slabs behind
-    // the first's. Frictional and frictionless, periodic and Lees-Edwards; full and partial
-    // rebuilds and storage sorts, so that some second steps must be made again (their list
-    // check asks for a rebuild); runs of odd and even lengths. The plain trajectory is that of
-    // run() without two_steps (itself that of step(): the fused-steps test).
-    for (const auto& [mu, le] : {std::pair{0.3, true}, {0.0, true}, {0.3, false}}) {
-      CAPTURE(mu);
-      CAPTURE(le);
-      System a = column(mu, 7, 40, le, false), b = column(mu, 7, 40, le, true);
-      for (const int m : {1, 2, 7, 64, 3, 64, 2, 64, 64, 29}) a.run(m), b.run(m);
-      CHECK(a.rebuilds > 10);
-      CHECK(a.partial_rebuilds > 0);
-      CHECK(a.two_step_passes == 0);
-      CHECK(b.two_step_passes > 50);  // (of the ~145 the runs allow)
-      CHECK(b.two_step_redos > 0);
-      CHECK(a.contacts().size() > 200);
-      CHECK(same_bits(a, b));
-      // A blow-up inside a run gives the plain run's message: a non-finite velocity (the scan of
-      // a second kick), an overlap beyond half the smaller radius (a grain shot at 200 m/s into
-      // the column, found by a pair loop steps later: in the first step of a pass, and after one
-      // more step in the second).
-      for (int kind = 0; kind < 3; ++kind) {
-        CAPTURE(kind);
-        System u = a, v = b;
-        const std::size_t g = 1234;
-        if (kind == 0) u.p.vy[g] = v.p.vy[g] = std::nan("");
-        else u.p.vx[g] = v.p.vx[g] = 200, u.p.vy[g] = v.p.vy[g] = u.p.vz[g] = v.p.vz[g] = 0;
-        if (kind == 2) u.run(1), v.run(1);  // (the other step of a pass)
-        std::string plain, two;
-        try {
-          u.run(64);
-        } catch (const RuntimeFailure& e) {
-          plain = e.what();
-        }
-        try {
-          v.run(64);
-        } catch (const RuntimeFailure& e) {
-          two = e.what();
-        }
-        CHECK(!plain.empty());
-        CHECK(two == plain);
-      }
-    }
-  }
-
   TEST_CASE("threads: two and three OpenMP threads give bitwise the one-thread trajectory (mu > 0 and mu = 0)") {
     // 800 grains = 4 row chunks of 256: 2 and 3 threads make 2 and 3 row blocks, so pairs cross
     // from each block into the later ones (the stored "cross" results of the pair loop).
@@ -298,49 +210,6 @@ TEST_SUITE("unit/dem") {
       }
       const std::vector<int> got = spatial_order(p, box);
       CHECK(got == reference(p, box));
-    }
-  }
-
-  TEST_CASE("spatial_order: the folded slabs are the order of (slab of min(z, lz - z), half, 2-D Morton code, index)") {
-    // An independent definition, as above: the (x, y) cells' bits interleaved one at a time, the
-    // tuples sorted by comparison; grains sharing cells, on the faces, on the plane z = lz / 2.
-    // Without a periodic z the order is the quarters' (slabs need the fold).
-    auto reference = [](const Particles& p, const Box& box) {
-      const std::size_t n = p.size();
-      double w = std::cbrt(box.lx * box.ly * box.lz / static_cast<double>(n));
-      w = std::max({w, box.lx / 2097151.0, box.ly / 2097151.0, box.lz / 2097151.0});
-      auto cell = [&](double v) { return static_cast<std::uint64_t>(std::clamp(std::floor(v / w), 0.0, 2097151.0)); };
-      std::vector<std::tuple<std::uint64_t, int, std::uint64_t, int>> key;
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::uint64_t c[2] = {cell(p.x[i]), cell(p.y[i])};
-        std::uint64_t code = 0;
-        for (int bit = 0; bit < 21; ++bit)
-          for (int a = 0; a < 2; ++a) code |= ((c[a] >> bit) & 1u) << (2 * bit + a);
-        const bool upper = p.z[i] >= 0.5 * box.lz;
-        key.emplace_back(cell(upper ? box.lz - p.z[i] : p.z[i]), upper ? 1 : 0, code, static_cast<int>(i));
-      }
-      std::sort(key.begin(), key.end());
-      std::vector<int> perm;
-      for (const auto& k : key) perm.push_back(std::get<3>(k));
-      return perm;
-    };
-    Rng rng(23);
-    for (const auto& [lx, lz] : {std::tuple{1.0, 1.0}, std::tuple{1.0, 3.0}, std::tuple{50.0, 0.02}}) {
-      Box box;
-      box.lx = box.ly = lx, box.lz = lz, box.periodic_z = true;
-      Particles p;
-      for (int i = 0; i < 3000; ++i) {
-        double x = rng.uniform() * lx, y = rng.uniform() * lx, z = rng.uniform() * lz;
-        if (i % 7 == 0) x = p.size() ? p.x.back() : x, y = p.size() ? p.y.back() : y, z = p.size() ? p.z.back() : z;
-        if (i % 11 == 0) x = 0, z = 0;
-        if (i % 13 == 0) z = 0.5 * lz;
-        p.add(x, y, z, 0.01, 2500);
-      }
-      const std::vector<int> got = spatial_order(p, box, true);
-      CHECK(got == reference(p, box));
-      CHECK(got != spatial_order(p, box));  // (not the quarters' order)
-      box.periodic_z = false;
-      CHECK(spatial_order(p, box, true) == spatial_order(p, box));
     }
   }
 

@@ -96,22 +96,10 @@ inline std::uint64_t spread3(std::uint64_t v) {
 
 }  // namespace
 
-/// Spreads the low 21 bits of v to every second bit (two-dimensional Morton code).
-inline std::uint64_t spread2(std::uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 16) & 0x0000ffff0000ffffULL;
-  v = (v | v << 8) & 0x00ff00ff00ff00ffULL;
-  v = (v | v << 4) & 0x0f0f0f0f0f0f0f0fULL;
-  v = (v | v << 2) & 0x3333333333333333ULL;
-  v = (v | v << 1) & 0x5555555555555555ULL;
-  return v;
-}
-
-void spatial_order(const Particles& p, const Box& box, std::vector<int>& perm, SpatialOrderScratch& w, bool slabs) {
+void spatial_order(const Particles& p, const Box& box, std::vector<int>& perm, SpatialOrderScratch& w) {
   const std::size_t n = p.size();
   perm.resize(n);
   if (n == 0) return;
-  slabs = slabs && box.periodic_z;
   double zlo = 0, zspan = box.lz;
   if (!box.periodic_z) {
     const auto [a, b] = std::minmax_element(p.z.begin(), p.z.end());
@@ -124,61 +112,39 @@ void spatial_order(const Particles& p, const Box& box, std::vector<int>& perm, S
   const auto coord = [iw](double v) {
     return static_cast<std::uint64_t>(std::clamp(std::floor(v * iw), 0.0, 2097151.0));
   };
+  // The z quarter first (System::block_bounds: the blocks of the pair loop are then slabs in z),
+  // then the Morton code, then the current index. With b bits per cell coordinate the code has
+  // 3b bits, so the quarter above them gives one integer key of 3b + 2 bits in that order; a
+  // stable radix sort of the keys in index order then ties by index: the order of a comparison
+  // sort by (quarter, code, index), ~10x faster at 20000 grains (seventeenth session). Keys
+  // wider than 64 bits (a box more than ~2^20 cells long on a side) take the comparison sort.
+  const double iq = 4.0 / zspan;
+  auto quarter = [&](std::size_t i) {
+    return static_cast<std::uint64_t>(std::clamp(std::floor((p.z[i] - zlo) * iq), 0.0, 3.0));
+  };
+  std::uint64_t cmax = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    cmax = std::max({cmax, coord(p.x[i]), coord(p.y[i]), coord(p.z[i] - zlo)});
+  const int bits = static_cast<int>(std::bit_width(cmax));
+  auto code = [&](std::size_t i) {
+    return spread3(coord(p.x[i])) | spread3(coord(p.y[i])) << 1 | spread3(coord(p.z[i] - zlo)) << 2;
+  };
+  if (3 * bits + 2 > 64) {
+    std::vector<std::tuple<std::uint64_t, std::uint64_t, int>> key(n);
+    for (std::size_t i = 0; i < n; ++i) key[i] = {quarter(i), code(i), static_cast<int>(i)};
+    std::sort(key.begin(), key.end());  // by quarter, code, then current index
+    for (std::size_t s = 0; s < n; ++s) perm[s] = std::get<2>(key[s]);
+    return;
+  }
   std::vector<std::uint64_t>&key = w.key, &key2 = w.key2;
   std::vector<int>& idx2 = w.idx2;
-  int key_bits = 0;
-  if (slabs) {
-    // Folded slabs (System::slab_order_min_grains): the slab of one cell's thickness in the
-    // distance from the plane z = 0 (periodic: zeta = min(z, lz - z)), then the half of the box
-    // (z < lz / 2 first), then the two-dimensional Morton code of the (x, y) cells. Neighbours in
-    // z, also through z = 0 / lz, are then a few slabs apart in the order: the pair list's j - i
-    // stays below the grains of a few slabs (System::run's two steps per pass need that).
-    const double half = 0.5 * box.lz;
-    auto slab = [&](std::size_t i) { return coord(p.z[i] < half ? p.z[i] : box.lz - p.z[i]); };
-    std::uint64_t cmax = 0, smax = 0;
-    for (std::size_t i = 0; i < n; ++i) cmax = std::max({cmax, coord(p.x[i]), coord(p.y[i])}), smax = std::max(smax, slab(i));
-    const int bits = static_cast<int>(std::bit_width(cmax));
-    key_bits = 2 * bits + 1 + static_cast<int>(std::bit_width(smax));  // (at most 64)
-    key.resize(n), key2.resize(n), idx2.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint64_t side = p.z[i] < half ? 0 : 1;
-      key[i] = slab(i) << (2 * bits + 1) | side << (2 * bits) | spread2(coord(p.x[i])) | spread2(coord(p.y[i])) << 1;
-      perm[i] = static_cast<int>(i);
-    }
-  } else {
-    // The z quarter first (System::block_bounds: the blocks of the pair loop are then slabs in z),
-    // then the Morton code, then the current index. With b bits per cell coordinate the code has
-    // 3b bits, so the quarter above them gives one integer key of 3b + 2 bits in that order; a
-    // stable radix sort of the keys in index order then ties by index: the order of a comparison
-    // sort by (quarter, code, index), ~10x faster at 20000 grains (seventeenth session). Keys
-    // wider than 64 bits (a box more than ~2^20 cells long on a side) take the comparison sort.
-    const double iq = 4.0 / zspan;
-    auto quarter = [&](std::size_t i) {
-      return static_cast<std::uint64_t>(std::clamp(std::floor((p.z[i] - zlo) * iq), 0.0, 3.0));
-    };
-    std::uint64_t cmax = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      cmax = std::max({cmax, coord(p.x[i]), coord(p.y[i]), coord(p.z[i] - zlo)});
-    const int bits = static_cast<int>(std::bit_width(cmax));
-    auto code = [&](std::size_t i) {
-      return spread3(coord(p.x[i])) | spread3(coord(p.y[i])) << 1 | spread3(coord(p.z[i] - zlo)) << 2;
-    };
-    if (3 * bits + 2 > 64) {
-      std::vector<std::tuple<std::uint64_t, std::uint64_t, int>> kt(n);
-      for (std::size_t i = 0; i < n; ++i) kt[i] = {quarter(i), code(i), static_cast<int>(i)};
-      std::sort(kt.begin(), kt.end());  // by quarter, code, then current index
-      for (std::size_t s = 0; s < n; ++s) perm[s] = std::get<2>(kt[s]);
-      return;
-    }
-    key_bits = 3 * bits + 2;
-    key.resize(n), key2.resize(n), idx2.resize(n);
-    for (std::size_t i = 0; i < n; ++i) key[i] = quarter(i) << (3 * bits) | code(i), perm[i] = static_cast<int>(i);
-  }
+  key.resize(n), key2.resize(n), idx2.resize(n);
+  for (std::size_t i = 0; i < n; ++i) key[i] = quarter(i) << (3 * bits) | code(i), perm[i] = static_cast<int>(i);
   // LSD radix sort, 11 bits per pass (stable: equal keys keep their order).
   constexpr int kDigit = 11;
   constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
   std::vector<std::size_t>& count = w.count;
-  for (int shift = 0; shift < key_bits; shift += kDigit) {
+  for (int shift = 0; shift < 3 * bits + 2; shift += kDigit) {
     count.assign(kBuckets + 1, 0);
     for (std::size_t i = 0; i < n; ++i) ++count[((key[i] >> shift) & (kBuckets - 1)) + 1];
     for (std::size_t d = 1; d <= kBuckets; ++d) count[d] += count[d - 1];
@@ -190,10 +156,10 @@ void spatial_order(const Particles& p, const Box& box, std::vector<int>& perm, S
   }
 }
 
-std::vector<int> spatial_order(const Particles& p, const Box& box, bool slabs) {
+std::vector<int> spatial_order(const Particles& p, const Box& box) {
   std::vector<int> perm;
   SpatialOrderScratch w;
-  spatial_order(p, box, perm, w, slabs);
+  spatial_order(p, box, perm, w);
   return perm;
 }
 

@@ -75,11 +75,7 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
 /// loop's blocks, System::block_bounds, are slabs in z), then in the Morton (Z-order) sequence of
 /// a grid of cells of about one grain volume each over the box (z over the grains' range when z
 /// is not periodic); ties keep the current order. A pure function of the positions.
-/// slabs (a box periodic in z only): folded slabs instead, for large systems (System::
-/// slab_order_min_grains): by the slab of one cell's thickness in min(z, lz - z), then the half of
-/// the box (z < lz / 2 first), then the two-dimensional Morton code of the (x, y) cells, then the
-/// current order.
-std::vector<int> spatial_order(const Particles& p, const Box& box, bool slabs = false);
+std::vector<int> spatial_order(const Particles& p, const Box& box);
 /// The memory of spatial_order (kept by a caller that sorts often: System::sort_storage).
 struct SpatialOrderScratch {
   std::vector<std::uint64_t> key, key2;
@@ -87,8 +83,7 @@ struct SpatialOrderScratch {
   std::vector<std::size_t> count;
 };
 /// spatial_order into perm, with the scratch's memory (the same permutation).
-void spatial_order(const Particles& p, const Box& box, std::vector<int>& perm, SpatialOrderScratch& scratch,
-                   bool slabs = false);
+void spatial_order(const Particles& p, const Box& box, std::vector<int>& perm, SpatialOrderScratch& scratch);
 
 /// O(N^2) reference: every pair with gap < skin (minimum image). For tests.
 void build_pairs_brute_force(const Particles& p, const Box& box, double skin, PairList& out);

@@ -9,7 +9,6 @@
 #include <cstddef>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <atomic>
 #include <exception>
 #include <functional>
@@ -581,7 +580,6 @@ bool System::partial_rebuild() {
   add.resize(w);
   ++partial_rebuilds;
   wall_cand_valid_ = false;
-  reach_valid_ = false;
   if (add.empty()) return true;
   // Insert the new pairs into the rows (rows stay sorted by j), with their per-pair arrays: c_n
   // as a full rebuild computes it, no history, no overlap, no force. In place: the elements after
@@ -808,7 +806,6 @@ void System::rebuild_if_needed(bool force, bool moved) {
   ++rebuilds;
   wall_cand_valid_ = false;
   blk_threads_ = -1;
-  reach_valid_ = false;
 }
 
 void System::sort_storage() {
@@ -816,7 +813,7 @@ void System::sort_storage() {
   // (Its memory kept between sorts, as the rebuild's: fresh vectors cost ~140 page faults per
   // sort at 20000 grains, ~1 ms; seventeenth session.)
   std::vector<int>& perm = sort_perm_;
-  spatial_order(p, box, perm, sort_scratch_, n >= slab_order_min_grains);
+  spatial_order(p, box, perm, sort_scratch_);
   std::vector<int>& ns = sort_ns_;
   ns.resize(n);
   for (std::size_t s = 0; s < n; ++s) ns[static_cast<std::size_t>(perm[s])] = static_cast<int>(s);
@@ -1041,11 +1038,6 @@ Team* System::team_for(std::size_t n) {
   return team_.get();
 }
 
-bool System::default_two_step() {
-  const char* e = std::getenv("POLYSHEAR_TWO_STEP");
-  return !(e != nullptr && e[0] == '0');
-}
-
 int System::threads_for(std::size_t n) const {
 #ifdef POLYSHEAR_HAVE_OPENMP
   // The blocks of the canonical order (pair_block) on at most kThreadsMax threads.
@@ -1120,48 +1112,11 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   // are written by the thread of its block only (the sums of the cross terms by the row's thread,
   // then added by j's after a barrier), and no per-pair cache line is written by two threads. The
   // order depends on the blocks, never on the thread count: the same bits.
-  const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
-  double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
-  double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
-  CrossSet& xs = xs_[b];
-  const bool GH = ghosts_on_;
-  const PackedGrain* const PK = pack_.data();
-  const PackedVelocity* const PV = vel_.data();
-  // The sums start from zero: at the first block of each thread (b < 2), that thread's blocks
-  // (b, b + 2, ...: the rows of block 0 add onto block 2's grains directly).
-  if (b < 2)
-    for (std::size_t e = b; e + 1 < blk_.size(); e += 2) {
-      const std::size_t e0 = blk_[e], e1 = blk_[e + 1];
-      std::fill(FX + e0, FX + e1, 0.0), std::fill(FY + e0, FY + e1, 0.0), std::fill(FZ + e0, FZ + e1, 0.0);
-      std::fill(TX + e0, TX + e1, 0.0), std::fill(TY + e0, TY + e1, 0.0), std::fill(TZ + e0, TZ + e1, 0.0);
-    }
-  // The sums of the cross terms of this block's rows.
-  std::fill(xs.acc.begin(), xs.acc.end(), 0.0);
-#if defined(__SSE2__)
-  // With two threads: every ghost record this block's rows read, requested at once at the
-  // block's start (their owner wrote them with non-temporal stores: they come from memory), so
-  // that they are in the cache when the rows with cross pairs come (~1 % of a two-thread step at
-  // 20000 grains in the fast state, 3 x 8-10 paired rounds: 0.988-0.990; requesting them one to
-  // four chunks ahead of their rows gave nothing, sixteenth session).
-  if (GH)
-    for (std::size_t r = 0; r < xs.rx.size(); ++r) {
-      _mm_prefetch(reinterpret_cast<const char*>(PK + xs.g0 + r), _MM_HINT_T0);
-      _mm_prefetch(reinterpret_cast<const char*>(PV + xs.g0 + r), _MM_HINT_T0);
-    }
-#endif
-  slots_[b].fail = pairs_.size();
-  pair_rows<Law, false>(law, b, b0, b1, box, reach_extra,
-                        PairSinks{FX, FY, FZ, TX, TY, TZ, xs.acc.data(), chunk_diss_.data(), &slots_[b].fail});
-}
-
-template <class Law, bool kUndo>
-void System::pair_rows(const Law& law, std::size_t b, std::size_t c_begin, std::size_t c_end, const Box& bx,
-                       double reach_extra, const PairSinks& out) {
-  // (The canonical order: pair_block.)
   const std::size_t np = pairs_.size();
   const PackedGrain* const PK = pack_.data();
   const PackedVelocity* const PV = vel_.data();
-  const PairGeo g{bx.lx, bx.ly, bx.lz, 0.5 * bx.lx, 0.5 * bx.ly, 0.5 * bx.lz, dt, bx.periodic_z, bx.lees_edwards, bx.le_offset, bx.le_velocity};
+  const PairGeo g{box.lx,    box.ly,    box.lz,    0.5 * box.lx, 0.5 * box.ly, 0.5 * box.lz,
+                  dt,        box.periodic_z, box.lees_edwards, box.le_offset, box.le_velocity};
   // Raw pointers: the loops below write through them, and plain locals let the compiler keep
   // them in registers (no reloads of the vectors' data pointers after every store).
   const int* const PS = pairs_.start.data();
@@ -1172,17 +1127,15 @@ void System::pair_rows(const Law& law, std::size_t b, std::size_t c_begin, std::
   double* const PD = pair_delta_.data();
   double* const HI = Law::kHistory ? hist_.data() : nullptr;
   const double* R = p.radius.data();
-  double *const FX = out.fx, *const FY = out.fy, *const FZ = out.fz;
-  double *const TX = out.tx, *const TY = out.ty, *const TZ = out.tz;
-  double* const CD = out.cd;
-  const std::size_t b1 = blk_[b + 1];
-  const CrossSet& xs = xs_[b];
+  double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
+  double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
+  double* const CD = chunk_diss_.data();
+  const std::size_t b0 = blk_[b], b1 = blk_[b + 1];
+  CrossSet& xs = xs_[b];
   const bool GH = ghosts_on_;  // (two threads: the cross pairs' j from the ghosts, pair_jr_)
   const int* const PJR = GH ? pair_jr_.data() : nullptr;
   const int* const XO = xs.xo.data();
-  double* const XA = out.xa;
-  [[maybe_unused]] UndoEntry* const UL = out.undo;  // (kUndo)
-  [[maybe_unused]] std::size_t nu = kUndo ? *out.n_undo : 0;
+  double* const XA = xs.acc.data();
   const std::size_t cd0 = xs.d0, cd1 = xs.d1;  // the cross pairs' j: [cd0, cd1)
   // The spring energy 0.5 kt |h|^2 a contact's tangential history holds (J). When the contact
   // opens the model drops the spring, so that energy is booked as dissipated (a released contact
@@ -1207,10 +1160,32 @@ void System::pair_rows(const Law& law, std::size_t b, std::size_t c_begin, std::
     }
     return rel;
   };
+  // The sums start from zero: at the first block of each thread (b < 2), that thread's blocks
+  // (b, b + 2, ...: the rows of block 0 add onto block 2's grains directly).
+  if (b < 2)
+    for (std::size_t e = b; e + 1 < blk_.size(); e += 2) {
+      const std::size_t e0 = blk_[e], e1 = blk_[e + 1];
+      std::fill(FX + e0, FX + e1, 0.0), std::fill(FY + e0, FY + e1, 0.0), std::fill(FZ + e0, FZ + e1, 0.0);
+      std::fill(TX + e0, TX + e1, 0.0), std::fill(TY + e0, TY + e1, 0.0), std::fill(TZ + e0, TZ + e1, 0.0);
+    }
   // The batch's lanes: zeroed once per thread (the law reads every lane of a batch, other kinds
   // keep their values: zeros at first, then those of earlier pairs), not at every call (25 kB,
   // three calls per step: ~1 % of a 760-grain cell's run; sixteenth session).
   static thread_local Staged st{};
+  // The sums of the cross terms of this block's rows.
+  std::fill(xs.acc.begin(), xs.acc.end(), 0.0);
+#if defined(__SSE2__)
+  // With two threads: every ghost record this block's rows read, requested at once at the
+  // block's start (their owner wrote them with non-temporal stores: they come from memory), so
+  // that they are in the cache when the rows with cross pairs come (~1 % of a two-thread step at
+  // 20000 grains in the fast state, 3 x 8-10 paired rounds: 0.988-0.990; requesting them one to
+  // four chunks ahead of their rows gave nothing, sixteenth session).
+  if (GH)
+    for (std::size_t r = 0; r < xs.rx.size(); ++r) {
+      _mm_prefetch(reinterpret_cast<const char*>(PK + xs.g0 + r), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(PV + xs.g0 + r), _MM_HINT_T0);
+    }
+#endif
   std::size_t my_fail = np;
   // The rows, chunk by chunk in two compiled variants: with cross pairs and without (xchunk_).
   // Two passes per chunk of rows. The first (cheap, without unpredictable branches) keeps the
@@ -1340,14 +1315,6 @@ void System::pair_rows(const Law& law, std::size_t b, std::size_t c_begin, std::
           const auto i = static_cast<std::size_t>(CA[c0b + c].i);
           const auto j = static_cast<std::size_t>(PJ[k]);
           const bool cross = kCross && B.entry[c] >= 0;
-          if constexpr (kUndo) {
-            // (every pair whose overlap, force or history this evaluation changes)
-            if (kind != 0 || PD[k] != 0) {
-              UndoEntry& u = UL[nu++];
-              u.k = k, u.delta = PD[k], u.f[0] = PF[3 * k], u.f[1] = PF[3 * k + 1], u.f[2] = PF[3 * k + 2];
-              if constexpr (Law::kHistory) u.h[0] = HI[3 * k], u.h[1] = HI[3 * k + 1], u.h[2] = HI[3 * k + 2];
-            }
-          }
           if (kind == 0) {
             const double rel = clear(k);
             if (rel != 0) part += rel;
@@ -1385,12 +1352,11 @@ void System::pair_rows(const Law& law, std::size_t b, std::size_t c_begin, std::
       CD[c0 / kChunk] = part;
     }
   };
-  for (std::size_t c0 = c_begin; c0 < c_end; c0 += kChunk) {
+  for (std::size_t c0 = b0; c0 < b1; c0 += kChunk) {
     if (xchunk_[c0 / kChunk]) rows(std::true_type{}, c0);
     else rows(std::false_type{}, c0);
   }
-  *out.fail = std::min(*out.fail, my_fail);
-  if constexpr (kUndo) *out.n_undo = nu;
+  slots_[b].fail = my_fail;
 }
 
 void System::fill_ghosts(std::size_t t, std::size_t team) {
@@ -1578,154 +1544,8 @@ void System::check_state() const {
   }
 }
 
-// The first half kick and the drift of the grains [c0, c1) (one chunk of kChunk at most), in the
-// box bx, with the forces F(t) ft and F(t - dt) fo, their list check and speeds into a.
-struct System::DriftAcc {
-  Top2 top;               // the two largest squared displacements
-  double vm = 0, qm = 0;  // the largest |v|_1 and |v_dashpot|_1
-  int pos_bad = 0;        // a non-finite position (see the wrap below)
-  DriftResult result() const { return {top.a, top.b, vm, qm, pos_bad}; }
-};
-
-void System::drift_chunk(const Box& bx, const Forces& ft, const Forces& fo, std::size_t c0, std::size_t c1, DriftAcc& a) {
-  const double h = 0.5 * dt;
-  const double lx = bx.lx, ly = bx.ly, lz = bx.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
-  const bool pz = bx.periodic_z;
-  const double strain = bx.le_strain;  // (the affine frame of the displacements)
-  double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
-  const double* const YR = y_ref_.data();
-  double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
-  double* const VX = p.vx.data();
-  const double *const VY = p.vy.data(), *const VZ = p.vz.data();
-  const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
-  PackedVelocity* const PV = vel_.data();
-  const double step = dt;
-  PackedGrain* const PK = pack_.data();
-  const double *const FX = ft[0]->data(), *const FY = ft[1]->data(), *const FZ = ft[2]->data();  // F(t)
-  const double *const OX = fo[0]->data(), *const OY = fo[1]->data(), *const OZ = fo[2]->data();  // F(t - dt)
-  const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
-  // In chunks of kChunk grains, so that the drift reads what the kick has just written. Five
-  // passes per chunk, each grain's operations those of one pass in grain order (the same
-  // bits): (1) the new positions, element-wise (vectorised), flagging a chunk in which a grain
-  // leaves the wrap's fast path; (2) only then, the wrap of every grain of the chunk (for a
-  // grain inside the box it changes nothing, as Box::wrap1's fast path); (3) the displacements
-  // since the list references and the predicted velocities, element-wise; (4) the packed
-  // records; (5) the two largest displacements and the largest speeds (with AVX-512, (3)-(5)
-  // are one pass, below).
-  const double wlx = 0.999999 * lx, wly = 0.999999 * ly;
-  const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
-  const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
-  const double lzp = pz ? lz : 0.0;  // (0: z not periodic)
-  alignas(64) double D2[kChunk], V1[kChunk], Q1[kChunk], QX[kChunk], QY[kChunk], QZ[kChunk];
-  half_kick(p, h, c0, c1, *ft[0], *ft[1], *ft[2]);
-  int out = 0;
-#pragma omp simd reduction(| : out)
-  for (std::size_t i = c0; i < c1; ++i) {
-    const double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
-    PX[i] = x, PY[i] = y, PZ[i] = z;
-    out |= ((x >= 0) & (x < wlx) & (y >= 0) & (y < wly) & (z >= zmin) & (z < wlz)) ? 0 : 1;
-  }
-  if (out) {
-    for (std::size_t i = c0; i < c1; ++i) {
-      double x = PX[i], y = PY[i], z = PZ[i];
-      // (A non-finite position always lands here: it fails the box test above when z is
-      // periodic; the scan after the kick then needs only the velocities.)
-      a.pos_bad |= std::isfinite(x + y + z) ? 0 : 1;
-      if (bx.lees_edwards) {
-        // Crossing z: re-enters shifted by the image offset with vx changed by the image
-        // velocity; its list reference moves with it, by the offset of the last full
-        // build's images (le_offset - strain lz) in x and by lz in z, so that the
-        // displacement relative to the affine flow, x - XR - strain ZR, is unchanged.
-        const int k = bx.wrap_le(x, y, z);
-        if (k != 0) {
-          VX[i] -= k * bx.le_velocity;
-          double xr = XR[i] - k * (bx.le_offset - strain * lz);
-          Box::wrap1(xr, lx);
-          XR[i] = xr, ZR[i] -= k * lz;
-        }
-      } else {
-        bx.wrap(x, y, z);
-      }
-      PX[i] = x, PY[i] = y, PZ[i] = z;
-    }
-  }
-  // (3) The displacements since the list references and the predicted velocities, (4) the
-  // packed records (whole records in sequential stores: an element-wise loop would scatter every
-  // field; the pads are zero, as value-initialised), (5) the two largest displacements and the
-  // largest speeds (order-independent: the two largest of a multiset, maxima; a NaN is skipped
-  // as by the scalar comparisons, the values are >= 0). With AVX-512 the three in one pass,
-  // eight grains at a time in registers (the same operations in the same order: the same bits),
-  // the records transposed (store_records8), the reductions in eight lanes merged after; the
-  // scalar loops do a chunk's last grains (and everything without AVX-512).
-  std::size_t i0 = c0;
-#if defined(__AVX512F__)
-  static_assert(sizeof(PackedGrain) == 64 && sizeof(PackedVelocity) == 64 && offsetof(PackedGrain, x) == 0 &&
-                offsetof(PackedGrain, pad) == 56 && offsetof(PackedVelocity, vx) == 0 && offsetof(PackedVelocity, pad1) == 56);
-  {
-    const __m512d zero = _mm512_setzero_pd(), vstrain = _mm512_set1_pd(strain);
-    const __m512d vlx = _mm512_set1_pd(lx), vly = _mm512_set1_pd(ly), vlz = _mm512_set1_pd(lzp);
-    const __m512d vhx = _mm512_set1_pd(hx), vhy = _mm512_set1_pd(hy), vhz = _mm512_set1_pd(hz);
-    const __m512d nhx = _mm512_set1_pd(-hx), nhy = _mm512_set1_pd(-hy), nhz = _mm512_set1_pd(-hz);
-    const __m512d half_step = _mm512_set1_pd(0.5 * step);
-    auto abs_sum = [](__m512d a, __m512d b, __m512d c) {
-      return _mm512_add_pd(_mm512_add_pd(_mm512_abs_pd(a), _mm512_abs_pd(b)), _mm512_abs_pd(c));
-    };
-    __m512d ta = zero, tb = zero, vm = zero, qm = zero;
-    for (; i0 + 8 <= c1; i0 += 8) {
-      const std::size_t i = i0;
-      const __m512d x = _mm512_loadu_pd(PX + i), y = _mm512_loadu_pd(PY + i), z = _mm512_loadu_pd(PZ + i);
-      const __m512d zr = _mm512_loadu_pd(ZR + i);
-      const __m512d ex = _mm512_sub_pd(_mm512_sub_pd(x, _mm512_loadu_pd(XR + i)), _mm512_mul_pd(vstrain, zr));
-      const __m512d dx = near_image_select8(ex, vlx, vhx, nhx);
-      const __m512d dy = near_image_select8(_mm512_sub_pd(y, _mm512_loadu_pd(YR + i)), vly, vhy, nhy);
-      const __m512d dz = near_image_select8(_mm512_sub_pd(z, zr), vlz, vhz, nhz);
-      const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-      const __m512d im = _mm512_mul_pd(half_step, _mm512_loadu_pd(IM + i));
-      const __m512d vx = _mm512_loadu_pd(VX + i), vy = _mm512_loadu_pd(VY + i), vz = _mm512_loadu_pd(VZ + i);
-      const __m512d qx = dashpot_velocity8(vx, im, _mm512_loadu_pd(FX + i), _mm512_loadu_pd(OX + i));
-      const __m512d qy = dashpot_velocity8(vy, im, _mm512_loadu_pd(FY + i), _mm512_loadu_pd(OY + i));
-      const __m512d qz = dashpot_velocity8(vz, im, _mm512_loadu_pd(FZ + i), _mm512_loadu_pd(OZ + i));
-      store_records8(&PK[i].x, x, y, z, _mm512_loadu_pd(RA + i), qx, qy, qz, zero);
-      store_records8(&PV[i].vx, vx, vy, vz, _mm512_loadu_pd(WX + i), _mm512_loadu_pd(WY + i),
-                     _mm512_loadu_pd(WZ + i), zero, zero);
-      const __m512d d = vmax(d2, zero);  // (a NaN -> 0: no change)
-      tb = vmax(tb, vmin(ta, d)), ta = vmax(ta, d);
-      vm = vmax(abs_sum(vx, vy, vz), vm), qm = vmax(abs_sum(qx, qy, qz), qm);
-    }
-    alignas(64) double la[8], lb[8], lv[8], lq[8];
-    _mm512_store_pd(la, ta), _mm512_store_pd(lb, tb), _mm512_store_pd(lv, vm), _mm512_store_pd(lq, qm);
-    for (int e = 0; e < 8; ++e)
-      a.top.merge(Top2{la[e], lb[e]}), a.vm = std::max(a.vm, lv[e]), a.qm = std::max(a.qm, lq[e]);
-  }
-#endif
-#pragma omp simd
-  for (std::size_t i = i0; i < c1; ++i) {
-    const double x = PX[i], y = PY[i], z = PZ[i];
-    // (x - XR lies in (-lx, lx); with |strain ZR| > lx / 2, possible only in a box much
-    // taller than wide, near_image_select may leave |dx| >= lx / 2: a rebuild, never a miss.)
-    const double ex = x - XR[i] - strain * ZR[i], ey = y - YR[i], ez = z - ZR[i];
-    const double dx = near_image_select(ex, lx, hx), dy = near_image_select(ey, ly, hy);
-    const double dz = near_image_select(ez, lzp, hz);
-    D2[i - c0] = dx * dx + dy * dy + dz * dz;
-    const double im = 0.5 * step * IM[i];
-    QX[i - c0] = dashpot_velocity(VX[i], im, FX[i], OX[i]);
-    QY[i - c0] = dashpot_velocity(VY[i], im, FY[i], OY[i]);
-    QZ[i - c0] = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
-    V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
-    Q1[i - c0] = std::abs(QX[i - c0]) + std::abs(QY[i - c0]) + std::abs(QZ[i - c0]);
-  }
-  for (std::size_t i = i0; i < c1; ++i) {
-    PackedGrain& q = PK[i];
-    q.x = PX[i], q.y = PY[i], q.z = PZ[i], q.r = RA[i];
-    q.vx = QX[i - c0], q.vy = QY[i - c0], q.vz = QZ[i - c0];
-    PackedVelocity& u = PV[i];
-    u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
-  }
-  for (std::size_t i = i0 - c0; i < c1 - c0; ++i) a.top.add(D2[i]), a.vm = std::max(a.vm, V1[i]), a.qm = std::max(a.qm, Q1[i]);
-}
-
 template <class Law>
-void System::step_impl(const Law& law, bool drift_done, bool fuse_next, bool pairs_done) {
+void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
   const auto t0 = Clock::now();
@@ -1785,12 +1605,155 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next, bool pai
     if (tm) tm->barrier();
   };
   auto run = [tm](const std::function<void(std::size_t)>& job) { run_on(tm, job); };
+  // The first half kick and the drift of the grains [c0, c1) (one chunk of kChunk at most), in
+  // the box bx, with the forces F(t) ft and F(t - dt) fo, their list check and speeds into a.
+  struct DriftAcc {
+    Top2 top;               // the two largest squared displacements
+    double vm = 0, qm = 0;  // the largest |v|_1 and |v_dashpot|_1
+    int pos_bad = 0;        // a non-finite position (see the wrap below)
+    DriftResult result() const { return {top.a, top.b, vm, qm, pos_bad}; }
+  };
+  using Forces = std::array<const std::vector<double>*, 3>;
+  auto drift_chunk = [&](const Box& bx, const Forces& ft, const Forces& fo, std::size_t c0, std::size_t c1, DriftAcc& a) {
+    const double lx = bx.lx, ly = bx.ly, lz = bx.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
+    const bool pz = bx.periodic_z;
+    const double strain = bx.le_strain;  // (the affine frame of the displacements)
+    double *const XR = x_ref_.data(), *const ZR = z_ref_.data();
+    const double* const YR = y_ref_.data();
+    double *const PX = p.x.data(), *const PY = p.y.data(), *const PZ = p.z.data();
+    double* const VX = p.vx.data();
+    const double *const VY = p.vy.data(), *const VZ = p.vz.data();
+    const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
+    PackedVelocity* const PV = vel_.data();
+    const double step = dt;
+    PackedGrain* const PK = pack_.data();
+    const double *const FX = ft[0]->data(), *const FY = ft[1]->data(), *const FZ = ft[2]->data();  // F(t)
+    const double *const OX = fo[0]->data(), *const OY = fo[1]->data(), *const OZ = fo[2]->data();  // F(t - dt)
+    const double *const IM = p.inv_mass.data(), *const RA = p.radius.data();
+    // In chunks of kChunk grains, so that the drift reads what the kick has just written. Five
+    // passes per chunk, each grain's operations those of one pass in grain order (the same
+    // bits): (1) the new positions, element-wise (vectorised), flagging a chunk in which a grain
+    // leaves the wrap's fast path; (2) only then, the wrap of every grain of the chunk (for a
+    // grain inside the box it changes nothing, as Box::wrap1's fast path); (3) the displacements
+    // since the list references and the predicted velocities, element-wise; (4) the packed
+    // records; (5) the two largest displacements and the largest speeds (with AVX-512, (3)-(5)
+    // are one pass, below).
+    const double wlx = 0.999999 * lx, wly = 0.999999 * ly;
+    const double wlz = bx.lees_edwards ? lz : (pz ? 0.999999 * lz : HUGE_VAL);
+    const double zmin = bx.lees_edwards || pz ? 0.0 : -HUGE_VAL;
+    const double lzp = pz ? lz : 0.0;  // (0: z not periodic)
+    alignas(64) double D2[kChunk], V1[kChunk], Q1[kChunk], QX[kChunk], QY[kChunk], QZ[kChunk];
+    half_kick(p, h, c0, c1, *ft[0], *ft[1], *ft[2]);
+    int out = 0;
+#pragma omp simd reduction(| : out)
+    for (std::size_t i = c0; i < c1; ++i) {
+      const double x = PX[i] + VX[i] * step, y = PY[i] + VY[i] * step, z = PZ[i] + VZ[i] * step;
+      PX[i] = x, PY[i] = y, PZ[i] = z;
+      out |= ((x >= 0) & (x < wlx) & (y >= 0) & (y < wly) & (z >= zmin) & (z < wlz)) ? 0 : 1;
+    }
+    if (out) {
+      for (std::size_t i = c0; i < c1; ++i) {
+        double x = PX[i], y = PY[i], z = PZ[i];
+        // (A non-finite position always lands here: it fails the box test above when z is
+        // periodic; the scan after the kick then needs only the velocities.)
+        a.pos_bad |= std::isfinite(x + y + z) ? 0 : 1;
+        if (bx.lees_edwards) {
+          // Crossing z: re-enters shifted by the image offset with vx changed by the image
+          // velocity; its list reference moves with it, by the offset of the last full
+          // build's images (le_offset - strain lz) in x and by lz in z, so that the
+          // displacement relative to the affine flow, x - XR - strain ZR, is unchanged.
+          const int k = bx.wrap_le(x, y, z);
+          if (k != 0) {
+            VX[i] -= k * bx.le_velocity;
+            double xr = XR[i] - k * (bx.le_offset - strain * lz);
+            Box::wrap1(xr, lx);
+            XR[i] = xr, ZR[i] -= k * lz;
+          }
+        } else {
+          bx.wrap(x, y, z);
+        }
+        PX[i] = x, PY[i] = y, PZ[i] = z;
+      }
+    }
+    // (3) The displacements since the list references and the predicted velocities, (4) the
+    // packed records (whole records in sequential stores: an element-wise loop would scatter every
+    // field; the pads are zero, as value-initialised), (5) the two largest displacements and the
+    // largest speeds (order-independent: the two largest of a multiset, maxima; a NaN is skipped
+    // as by the scalar comparisons, the values are >= 0). With AVX-512 the three in one pass,
+    // eight grains at a time in registers (the same operations in the same order: the same bits),
+    // the records transposed (store_records8), the reductions in eight lanes merged after; the
+    // scalar loops do a chunk's last grains (and everything without AVX-512).
+    std::size_t i0 = c0;
+#if defined(__AVX512F__)
+    static_assert(sizeof(PackedGrain) == 64 && sizeof(PackedVelocity) == 64 && offsetof(PackedGrain, x) == 0 &&
+                  offsetof(PackedGrain, pad) == 56 && offsetof(PackedVelocity, vx) == 0 && offsetof(PackedVelocity, pad1) == 56);
+    {
+      const __m512d zero = _mm512_setzero_pd(), vstrain = _mm512_set1_pd(strain);
+      const __m512d vlx = _mm512_set1_pd(lx), vly = _mm512_set1_pd(ly), vlz = _mm512_set1_pd(lzp);
+      const __m512d vhx = _mm512_set1_pd(hx), vhy = _mm512_set1_pd(hy), vhz = _mm512_set1_pd(hz);
+      const __m512d nhx = _mm512_set1_pd(-hx), nhy = _mm512_set1_pd(-hy), nhz = _mm512_set1_pd(-hz);
+      const __m512d half_step = _mm512_set1_pd(0.5 * step);
+      auto abs_sum = [](__m512d a, __m512d b, __m512d c) {
+        return _mm512_add_pd(_mm512_add_pd(_mm512_abs_pd(a), _mm512_abs_pd(b)), _mm512_abs_pd(c));
+      };
+      __m512d ta = zero, tb = zero, vm = zero, qm = zero;
+      for (; i0 + 8 <= c1; i0 += 8) {
+        const std::size_t i = i0;
+        const __m512d x = _mm512_loadu_pd(PX + i), y = _mm512_loadu_pd(PY + i), z = _mm512_loadu_pd(PZ + i);
+        const __m512d zr = _mm512_loadu_pd(ZR + i);
+        const __m512d ex = _mm512_sub_pd(_mm512_sub_pd(x, _mm512_loadu_pd(XR + i)), _mm512_mul_pd(vstrain, zr));
+        const __m512d dx = near_image_select8(ex, vlx, vhx, nhx);
+        const __m512d dy = near_image_select8(_mm512_sub_pd(y, _mm512_loadu_pd(YR + i)), vly, vhy, nhy);
+        const __m512d dz = near_image_select8(_mm512_sub_pd(z, zr), vlz, vhz, nhz);
+        const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+        const __m512d im = _mm512_mul_pd(half_step, _mm512_loadu_pd(IM + i));
+        const __m512d vx = _mm512_loadu_pd(VX + i), vy = _mm512_loadu_pd(VY + i), vz = _mm512_loadu_pd(VZ + i);
+        const __m512d qx = dashpot_velocity8(vx, im, _mm512_loadu_pd(FX + i), _mm512_loadu_pd(OX + i));
+        const __m512d qy = dashpot_velocity8(vy, im, _mm512_loadu_pd(FY + i), _mm512_loadu_pd(OY + i));
+        const __m512d qz = dashpot_velocity8(vz, im, _mm512_loadu_pd(FZ + i), _mm512_loadu_pd(OZ + i));
+        store_records8(&PK[i].x, x, y, z, _mm512_loadu_pd(RA + i), qx, qy, qz, zero);
+        store_records8(&PV[i].vx, vx, vy, vz, _mm512_loadu_pd(WX + i), _mm512_loadu_pd(WY + i),
+                       _mm512_loadu_pd(WZ + i), zero, zero);
+        const __m512d d = vmax(d2, zero);  // (a NaN -> 0: no change)
+        tb = vmax(tb, vmin(ta, d)), ta = vmax(ta, d);
+        vm = vmax(abs_sum(vx, vy, vz), vm), qm = vmax(abs_sum(qx, qy, qz), qm);
+      }
+      alignas(64) double la[8], lb[8], lv[8], lq[8];
+      _mm512_store_pd(la, ta), _mm512_store_pd(lb, tb), _mm512_store_pd(lv, vm), _mm512_store_pd(lq, qm);
+      for (int e = 0; e < 8; ++e)
+        a.top.merge(Top2{la[e], lb[e]}), a.vm = std::max(a.vm, lv[e]), a.qm = std::max(a.qm, lq[e]);
+    }
+#endif
+#pragma omp simd
+    for (std::size_t i = i0; i < c1; ++i) {
+      const double x = PX[i], y = PY[i], z = PZ[i];
+      // (x - XR lies in (-lx, lx); with |strain ZR| > lx / 2, possible only in a box much
+      // taller than wide, near_image_select may leave |dx| >= lx / 2: a rebuild, never a miss.)
+      const double ex = x - XR[i] - strain * ZR[i], ey = y - YR[i], ez = z - ZR[i];
+      const double dx = near_image_select(ex, lx, hx), dy = near_image_select(ey, ly, hy);
+      const double dz = near_image_select(ez, lzp, hz);
+      D2[i - c0] = dx * dx + dy * dy + dz * dz;
+      const double im = 0.5 * step * IM[i];
+      QX[i - c0] = dashpot_velocity(VX[i], im, FX[i], OX[i]);
+      QY[i - c0] = dashpot_velocity(VY[i], im, FY[i], OY[i]);
+      QZ[i - c0] = dashpot_velocity(VZ[i], im, FZ[i], OZ[i]);
+      V1[i - c0] = std::abs(VX[i]) + std::abs(VY[i]) + std::abs(VZ[i]);
+      Q1[i - c0] = std::abs(QX[i - c0]) + std::abs(QY[i - c0]) + std::abs(QZ[i - c0]);
+    }
+    for (std::size_t i = i0; i < c1; ++i) {
+      PackedGrain& q = PK[i];
+      q.x = PX[i], q.y = PY[i], q.z = PZ[i], q.r = RA[i];
+      q.vx = QX[i - c0], q.vy = QY[i - c0], q.vz = QZ[i - c0];
+      PackedVelocity& u = PV[i];
+      u.vx = VX[i], u.vy = VY[i], u.vz = VZ[i], u.wx = WX[i], u.wy = WY[i], u.wz = WZ[i];
+    }
+    for (std::size_t i = i0 - c0; i < c1 - c0; ++i) a.top.add(D2[i]), a.vm = std::max(a.vm, V1[i]), a.qm = std::max(a.qm, Q1[i]);
+  };
   // Pair forces, walls, second half kick and the scan for blow-ups, by thread t of the team; with
   // fuse_next, chunk by chunk after the scan, the next step's first half kick and drift.
   auto tail = [&](std::size_t t, std::size_t team, double reach_extra) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
-    if (!pairs_done)
-      for (std::size_t b = t; b < nb2; b += team) pair_block(law, b, reach_extra);
+    for (std::size_t b = t; b < nb2; b += team) pair_block(law, b, reach_extra);
     // The sums of the cross terms onto the receiving grains, by their thread once the other
     // thread's pair loop has made them (the canonical order, pair_block).
     if (nb2 > 1) {
@@ -1964,208 +1927,12 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next, bool pai
   timing.neighbor += seconds(t1, t2);
 }
 
-bool System::two_step_ready() const {
-  const std::size_t n = p.size();
-  return two_step && walls.empty() && box.periodic_z && n >= two_step_min_grains && threads_for(n) == 1 &&
-         !slots_.empty() && slots_[0].drift.bad_pos == 0;
-}
-
-template <class Law>
-void System::two_steps(const Law& law, bool fuse_next) {
-  // Two steps, A and B, in one pass over the grains (one thread, no walls, A's drift made by the
-  // step before: the state of step_impl's drift_done; docs/performance.md, eighteenth
-  // session). Chunk by chunk of kChunk rows: A's rows; as soon
-  // as every row that reaches a chunk's grains is done, A's second half kick, scan and B's first
-  // half kick and drift of that chunk (step_impl's fused tail); as soon as every grain that B's
-  // rows of a chunk reach has drifted (reach_: the list's largest j over the rows so far), B's
-  // rows of that chunk. With the folded slabs of spatial_order (slab_order_min_grains) B's rows
-  // run a few slabs behind A's, so that each grain's data come from memory once for both steps.
-  //
-  // Every grain's sums are made in the canonical order of pair_block (the same operations in the
-  // same order per grain: A's sums in p.f and p.t, B's in fox_ (whose F(t - dt) B's drift has just
-  // read) and p.t (whose A torques A's kick has just read), each zeroed before the first row that
-  // reaches it; the cross terms in xs_ for A, acc2_ for B), so both steps give step_impl's bits
-  // when B's list is valid. Whether it is, B's list check tells only once every grain has
-  // drifted: B's rows are made with A's list in the meantime and their changes of the per-pair
-  // state logged (undo_). When B's check asks for a rebuild (or B's drift or rows fail), the log
-  // is undone and step_impl makes B as a plain step (two_step_redos); otherwise step_impl makes
-  // B's tail (add_cross, the second half kick, the next drift) on these sums (pairs_done).
-  const std::size_t n = p.size();
-  const double h = 0.5 * dt;
-  const auto t0 = Clock::now();
-  size_records(n);
-  const std::size_t nch = (n + kChunk - 1) / kChunk;
-  chunk_diss_.resize(nch);
-  update_blocks(1);
-  // A: the list check of its drift and the step's clock, as step_impl.
-  double reach_a = 0;
-  {
-    // (The merges of step_impl's list check, whose maxima skip a NaN.)
-    const DriftResult& da = slots_[0].drift;
-    Top2 top;
-    top.merge(Top2{da.top_a, da.top_b});
-    const double bound = gap_bound(std::sqrt(top.a), std::sqrt(top.b));
-    list_bound_ = bound;
-    time += dt;
-    ++step_count;
-    reach_a = exact_pair_filter ? HUGE_VAL : 2 * dt * std::max(0.0, da.qm);
-    if (bound >= skin) {
-      rebuild_if_needed(false, true);
-      update_blocks(1);
-      chunk_diss_.assign(nch, 0.0);
-    }
-  }
-  const auto t1 = Clock::now();
-  const std::size_t nb = blk_.size() - 1, np = pairs_.size();
-  if (!reach_valid_) {
-    // reach_[c]: one past the largest grain that the rows of chunks 0..c reach (the rows are
-    // sorted by j), at least the end of chunk c.
-    reach_.resize(nch);
-    std::size_t m = 0;
-    const int* const S = pairs_.start.data();
-    const int* const J = pairs_.j.data();
-    for (std::size_t c = 0; c < nch; ++c) {
-      const std::size_t c0 = c * kChunk, c1 = std::min(c0 + kChunk, n);
-      m = std::max(m, c1);
-      for (std::size_t i = c0; i < c1; ++i)
-        if (S[i + 1] > S[i]) m = std::max(m, static_cast<std::size_t>(J[S[i + 1] - 1]) + 1);
-      reach_[c] = m;
-    }
-    reach_valid_ = true;
-  }
-  Box box_b = box;
-  box_b.advance_le(dt);
-  chunk_diss2_.resize(nch);
-  acc2_.resize(nb);
-  for (std::size_t b = 0; b < nb; ++b) acc2_[b].resize(xs_[b].acc.size()), slots_[b].fail = np;
-  fail2_.assign(nb, np);
-  if (undo_.cap < np) undo_.cap = np + np / 8 + 64, undo_.e.reset(new UndoEntry[undo_.cap]);
-  std::size_t n_undo = 0;
-  fused_fail_.assign(1, {});
-  double *const FX = p.fx.data(), *const FY = p.fy.data(), *const FZ = p.fz.data();
-  double *const TX = p.tx.data(), *const TY = p.ty.data(), *const TZ = p.tz.data();
-  double *const GX = fox_.data(), *const GY = foy_.data(), *const GZ = foz_.data();  // B's forces
-  const double *const VX = p.vx.data(), *const VY = p.vy.data(), *const VZ = p.vz.data();
-  const double *const WX = p.wx.data(), *const WY = p.wy.data(), *const WZ = p.wz.data();
-  auto block_of = [&](std::size_t c0) {
-    std::size_t b = 0;
-    while (blk_[b + 1] <= c0) ++b;
-    return b;
-  };
-  auto zero = [](double* v, std::size_t a, std::size_t b) { std::fill(v + a, v + b, 0.0); };
-  DriftAcc drift_b;
-  bool a_bad = false, stop_b = false, drifting = true;
-  std::size_t za = 0, drifted = 0;  // A's sums zeroed below za; B's drift made below drifted
-  auto rows_a = [&](std::size_t c) {
-    const std::size_t c0 = c * kChunk, b = block_of(c0);
-    if (c0 == blk_[b]) std::fill(xs_[b].acc.begin(), xs_[b].acc.end(), 0.0);
-    if (za < reach_[c]) {
-      for (double* v : {FX, FY, FZ, TX, TY, TZ}) zero(v, za, reach_[c]);
-      za = reach_[c];
-    }
-    pair_rows<Law, false>(law, b, c0, c0 + 1, box, reach_a,
-                          PairSinks{FX, FY, FZ, TX, TY, TZ, xs_[b].acc.data(), chunk_diss_.data(), &slots_[b].fail});
-    if (slots_[b].fail < np) stop_b = true;  // (A fails: its overlap is named by finish_pairs)
-  };
-  // A's tail of a chunk whose sums are complete, then B's drift (step_impl's fused tail).
-  auto tail_a = [&](std::size_t c) {
-    const std::size_t c0 = c * kChunk, c1 = std::min(c0 + kChunk, n), b = block_of(c0);
-    if (b > 0) {  // (add_cross for the chunk's receiving grains)
-      const CrossSet& x = xs_[b - 1];
-      const double* const XA = x.acc.data();
-      for (std::size_t m = c0; m < c1; ++m) {
-        const int r = x.xo[m - x.d0];
-        if (r < 0) continue;
-        const double* const a = XA + 6 * r;
-        FX[m] += a[0], FY[m] += a[1], FZ[m] += a[2];
-        TX[m] += a[3], TY[m] += a[4], TZ[m] += a[5];
-      }
-    }
-    half_kick(p, h, c0, c1, p.fx, p.fy, p.fz);
-    int chunk_bad = 0;
-    for (std::size_t i = c0; i < c1; ++i) {
-      const double sum = VX[i] + VY[i] + VZ[i] + WX[i] + WY[i] + WZ[i];
-      chunk_bad |= std::isfinite(sum) ? 0 : 1;
-    }
-    if (chunk_bad) {
-      a_bad = true, stop_b = true;
-      if (drifting)  // (the first failing grain of the first failing chunk, in this step's state)
-        for (std::size_t i = c0; i < c1 && fused_fail_[0].second.empty(); ++i)
-          if (std::string m = grain_failure(i); !m.empty()) fused_fail_[0] = {i, std::move(m)};
-      drifting = false;
-    }
-    if (!drifting) return;
-    drift_chunk(box_b, {&p.fx, &p.fy, &p.fz}, {&fox_, &foy_, &foz_}, c0, c1, drift_b);
-    for (double* v : {GX, GY, GZ, TX, TY, TZ}) zero(v, c0, c1);  // (B's sums start here)
-    drifted = c1;
-  };
-  auto rows_b = [&](std::size_t c) {
-    const std::size_t c0 = c * kChunk, b = block_of(c0);
-    if (c0 == blk_[b]) std::fill(acc2_[b].begin(), acc2_[b].end(), 0.0);
-    // (the superset bound over the grains drifted so far: every j of these rows)
-    const double reach_b = exact_pair_filter ? HUGE_VAL : 2 * dt * std::max(0.0, drift_b.qm);
-    pair_rows<Law, true>(law, b, c0, c0 + 1, box_b, reach_b,
-                         PairSinks{GX, GY, GZ, TX, TY, TZ, acc2_[b].data(), chunk_diss2_.data(), &fail2_[b], undo_.e.get(), &n_undo});
-  };
-  for (std::size_t a = 0, f = 0, l = 0; f < nch || (!stop_b && l < nch);) {
-    if (!stop_b && l < nch && reach_[l] <= drifted) rows_b(l++);
-    else if (f < a) tail_a(f++);
-    else rows_a(a++);
-  }
-  const auto t2 = Clock::now();
-  timing.integrate += seconds(t0, t1);
-  timing.pairs += seconds(t1, t2);
-  // A's end, as step_impl's with fuse_next.
-  finish_pairs();
-  if (a_bad || !failure_.empty()) {
-    if (!fused_fail_[0].second.empty()) throw RuntimeFailure(fused_fail_[0].second);
-    if (!failure_.empty()) throw RuntimeFailure("step " + std::to_string(step_count) + ": " + failure_);
-    check_state();
-  }
-  box = box_b;
-  p.fx.swap(fox_), p.fy.swap(foy_), p.fz.swap(foz_);  // (B's sums now in p.f, where step_impl puts them)
-  slots_[0].drift = drift_b.result();
-  // B: its list check. Valid: its rows are step_impl's; otherwise they are undone and made again.
-  const DriftResult& db = slots_[0].drift;
-  Top2 top_b;
-  top_b.merge(Top2{db.top_a, db.top_b});
-  bool valid = !(gap_bound(std::sqrt(top_b.a), std::sqrt(top_b.b)) >= skin) && db.bad_pos == 0;
-  for (std::size_t b = 0; b < nb; ++b) valid = valid && fail2_[b] == np;
-  if (!valid) {
-    double *const PD = pair_delta_.data(), *const PF = pair_f_.data();
-    for (std::size_t u = 0; u < n_undo; ++u) {
-      const UndoEntry& e = undo_.e[u];
-      PD[e.k] = e.delta, PF[3 * e.k] = e.f[0], PF[3 * e.k + 1] = e.f[1], PF[3 * e.k + 2] = e.f[2];
-      if constexpr (Law::kHistory) hist_[3 * e.k] = e.h[0], hist_[3 * e.k + 1] = e.h[1], hist_[3 * e.k + 2] = e.h[2];
-    }
-    ++two_step_redos;
-    timing.pairs += seconds(t2, Clock::now());
-    step_impl(law, true, fuse_next);
-    return;
-  }
-  chunk_diss_.swap(chunk_diss2_);
-  for (std::size_t b = 0; b < nb; ++b) xs_[b].acc.swap(acc2_[b]), slots_[b].fail = fail2_[b];
-  ++two_step_passes;
-  step_impl(law, true, fuse_next, true);
-}
-
 void System::step() { run(1); }
 
 template <class Law>
 void System::run_impl(const Law& law, std::int64_t k) {
-  // Without walls each step's tail makes the next step's drift (fuse); from then on, two steps
-  // per pass over the grains where two_step_ready.
   const bool fuse = walls.empty();
-  for (std::int64_t s = 0; s < k;) {
-    const bool drift_done = fuse && s > 0;
-    if (drift_done && s + 2 <= k && two_step_ready()) {
-      two_steps(law, s + 2 < k);
-      s += 2;
-    } else {
-      step_impl(law, drift_done, fuse && s + 1 < k);
-      ++s;
-    }
-  }
+  for (std::int64_t s = 0; s < k; ++s) step_impl(law, fuse && s > 0, fuse && s + 1 < k);
 }
 
 void System::run(std::int64_t k) {
@@ -2275,7 +2042,6 @@ void System::load(std::istream& is) {
   failure_.clear();
   wall_cand_valid_ = false;
   blk_threads_ = -1;
-  reach_valid_ = false;
   search_box_.clear();
   warm_rebuild_buffers();
 }

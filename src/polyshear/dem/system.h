@@ -7,7 +7,6 @@
 /// contacts by (particle, wall, feature)). Pair forces are written per pair and reduced onto the
 /// particles in pair order, so a threaded force loop (issue 4) can keep the reduction order and
 /// give bitwise-identical trajectories on any thread count.
-#include <array>
 #include <cmath>
 #include <cstdint>
 #include <iosfwd>
@@ -123,24 +122,6 @@ class System {
   /// ~16 MB of L3 one core sees, 0.979 of the time without; at 5000 1.008, at 20000 1.004 on
   /// one thread and 0.995 on two. The bits do not depend on it.
   static constexpr std::size_t kPrefetchMinGrains = 50000;
-  /// From this many grains on, in a box periodic in z, the storage sort uses folded slabs in z
-  /// instead of z quarters (spatial_order's slabs): a listed pair's j - i is then bounded by the
-  /// grains of a few slabs, so that run() can make two steps per pass over the grains (the second
-  /// step's rows a few slabs behind the first's: two_step). A function of the grain count, as
-  /// the blocks: the bits are those of every thread count and of a checkpoint's continuation.
-  /// A member so that tests can use small systems; not part of checkpoints.
-  static constexpr std::size_t kSlabOrderMinGrains = 50000;
-  std::size_t slab_order_min_grains = kSlabOrderMinGrains;
-  /// Two steps per pass over the grains in run() (one thread, no walls, z periodic, from
-  /// two_step_min_grains grains on; docs/performance.md, eighteenth session): the bits of the
-  /// plain steps. On by default; the environment variable POLYSHEAR_TWO_STEP=0 turns it off (a
-  /// switch for before/after benchmarks with one binary). Not part of checkpoints.
-  bool two_step = default_two_step();
-  std::size_t two_step_min_grains = kSlabOrderMinGrains;
-  /// Statistics (not part of checkpoints): two_steps passes whose second step was kept, and those
-  /// whose second step was made again (its list check asked for a rebuild, or it failed).
-  std::int64_t two_step_passes = 0, two_step_redos = 0;
-  static bool default_two_step();
   /// Partial Verlet-list rebuilds (issue 4, docs/performance.md, eighth session): when the list
   /// check fails (gap_bound(u_1, u_2) >= skin, u the displacements since each grain's list
   /// reference, relative to the affine flow of Box::le_strain), but the (k+1)-th and (k+2)-th
@@ -217,29 +198,6 @@ class System {
   /// (HUGE_VAL: none, the exact test).
   template <class Law>
   void pair_block(const Law& law, std::size_t b, double reach_extra);
-  /// The old per-pair state of a pair that an evaluation changes (two_steps' second step, which
-  /// may have to be made again: undone in any order, each pair is evaluated once per step).
-  struct UndoEntry {
-    std::size_t k;
-    double delta, f[3], h[3];
-  };
-  /// Where a pair loop's sums go: the grains' forces and torques, the sums of block b's cross
-  /// terms (xs_[b].acc's layout), the dissipation per chunk of rows, the first pair with a too
-  /// large overlap (a minimum with the value there), and with kUndo the undo log (undo[*n_undo],
-  /// ...: the pairs whose state the evaluation changes).
-  struct PairSinks {
-    double *fx, *fy, *fz, *tx, *ty, *tz;
-    double* xa;
-    double* cd;
-    std::size_t* fail;
-    UndoEntry* undo = nullptr;
-    std::size_t* n_undo = nullptr;
-  };
-  /// pair_block's rows of the chunks [c_begin, c_end) of block b in box bx (the sums zeroed by
-  /// the caller), into out.
-  template <class Law, bool kUndo>
-  void pair_rows(const Law& law, std::size_t b, std::size_t c_begin, std::size_t c_end, const Box& bx,
-                 double reach_extra, const PairSinks& out);
   /// After every block's pair_block: the overlap failure, the dissipation sum.
   void finish_pairs();
   /// Copies the receiving grains of thread t's blocks (of a team of team threads) into their
@@ -250,40 +208,10 @@ class System {
   /// Wall contacts (serial), vmax1 the largest |v|_1 of the grains.
   template <class Law>
   void wall_forces(const Law& law, double vmax1);
-  /// What a drift finds (system.cpp): the two largest displacements, the speeds, a bad position.
-  struct DriftAcc;
-  using Forces = std::array<const std::vector<double>*, 3>;
-  /// The first half kick and the drift of the grains [c0, c1) (one chunk of kChunk at most), in
-  /// the box bx, with the forces F(t) ft and F(t - dt) fo, their list check and speeds into a.
-  void drift_chunk(const Box& bx, const Forces& ft, const Forces& fo, std::size_t c0, std::size_t c1, DriftAcc& a);
   /// One step; drift_done: its first half kick and drift were made by the previous step
   /// (fuse_next there); fuse_next: make the next step's in this step's pass of the second kick.
   template <class Law>
-  /// pairs_done: the pair forces of this step are made (two_steps; the list check must pass).
-  void step_impl(const Law& law, bool drift_done, bool fuse_next, bool pairs_done = false);
-  /// Steps A and B in one pass over the grains (run(); see system.cpp), fuse_next as step_impl's.
-  template <class Law>
-  void two_steps(const Law& law, bool fuse_next);
-  /// run() may make the next two steps with two_steps (one thread, no walls, periodic z, from
-  /// two_step_min_grains grains on, the last drift without a bad position).
-  bool two_step_ready() const;
-  std::vector<std::size_t> reach_;  // two_steps: per chunk of rows, one past the largest j so far
-  bool reach_valid_ = false;        // (made again after every change of the list)
-  std::vector<double> chunk_diss2_;                // two_steps: B's dissipation per chunk
-  std::vector<std::vector<double>> acc2_;          // B's sums of the cross terms per block
-  std::vector<std::size_t> fail2_;                 // B's first failing pair per block
-  /// B's undo log: uninitialised memory of cap entries (scratch: a copy of the System starts
-  /// with none).
-  struct UndoLog {
-    std::unique_ptr<UndoEntry[]> e;
-    std::size_t cap = 0;
-    UndoLog() = default;
-    UndoLog(const UndoLog&) {}
-    UndoLog& operator=(const UndoLog&) { return *this; }
-    UndoLog(UndoLog&&) = default;
-    UndoLog& operator=(UndoLog&&) = default;
-  };
-  UndoLog undo_;
+  void step_impl(const Law& law, bool drift_done, bool fuse_next);
   template <class Law>
   void run_impl(const Law& law, std::int64_t k);
   /// The blow-up message of grain slot i (check_state's), empty when it is fine.
