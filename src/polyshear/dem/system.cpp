@@ -1082,6 +1082,7 @@ void System::compute_forces(const Law& law) {
   update_blocks(nt);
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
   fill_ghosts(0, 1);
+  store_pair_forces_ = true;
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
   for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b, HUGE_VAL);
   add_cross(0, 1);
@@ -1124,6 +1125,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   const int* const PI = pair_i_.data();
   const double* const CN = pair_cn_.data();
   double* const PF = pair_f_.data();
+  const bool store_f = store_pair_forces_;  // (pair_f_: see store_pair_forces_)
   double* const PD = pair_delta_.data();
   double* const HI = Law::kHistory ? hist_.data() : nullptr;
   const double* R = p.radius.data();
@@ -1155,7 +1157,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
     if (PD[k] != 0) {
       rel = released(k);
       PD[k] = 0;
-      PF[3 * k] = PF[3 * k + 1] = PF[3 * k + 2] = 0;
+      if (store_f) PF[3 * k] = PF[3 * k + 1] = PF[3 * k + 2] = 0;
       if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
     }
     return rel;
@@ -1327,7 +1329,7 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
             double* const xa = cross ? XA + 6 * B.entry[c] : nullptr;
             if (!cross) FX[j] -= fx, FY[j] -= fy, FZ[j] -= fz;
             else xa[0] -= fx, xa[1] -= fy, xa[2] -= fz;
-            PF[3 * k] = fx, PF[3 * k + 1] = fy, PF[3 * k + 2] = fz;
+            if (store_f) PF[3 * k] = fx, PF[3 * k + 1] = fy, PF[3 * k + 2] = fz;
             if (kind == 1) {
               PD[k] = -1;  // marks a force without contact (reduced, never exported)
               if constexpr (Law::kHistory) HI[3 * k] = HI[3 * k + 1] = HI[3 * k + 2] = 0;
@@ -1590,6 +1592,9 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   chunk_diss_.resize((n + kChunk - 1) / kChunk);  // every entry is written by the pair loop
   const int nt = threads_for(n);
   update_blocks(nt);
+  // The pair forces are observable (contacts(), save()) only between calls of run(), after its
+  // last step, the only one that does not make the next step's drift.
+  store_pair_forces_ = !fuse_next;
   if (fuse_next) {
     next_drift_.assign(static_cast<std::size_t>(std::max(nt, 1)), DriftResult{});
     fused_fail_.assign(static_cast<std::size_t>(std::max(nt, 1)), {});

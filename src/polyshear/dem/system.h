@@ -251,6 +251,12 @@ class System {
   std::vector<double> pair_cn_;        // damping coefficient per listed pair
   std::vector<double> hist_;           // 3 per listed pair (frictional laws only)
   std::vector<double> pair_f_;         // 3 per listed pair: force on i of the last evaluation
+  /// The pair loop writes pair_f_ (step_impl: only in the last step of run(), whose forces
+  /// contacts() and save() can see: writing them at every step cost 3-5 % of a step, eighteenth
+  /// session). In the other steps the entries keep older values; those of the pairs that touch
+  /// (pair_delta_ > 0, the only ones contacts() exports) are made again by the last step, and
+  /// nothing in a step reads them.
+  bool store_pair_forces_ = true;
   std::vector<double> pair_delta_;     // overlap per listed pair (0 when not touching)
   // The buffers of the list before the last (rebuild_if_needed builds into them and swaps).
   PairList rb_list_;
