@@ -252,8 +252,8 @@ class System {
   std::vector<double> hist_;           // 3 per listed pair (frictional laws only)
   std::vector<double> pair_f_;         // 3 per listed pair: force on i of the last evaluation
   /// The pair loop writes pair_f_ (step_impl: only in the last step of run(), whose forces
-  /// contacts() and save() can see: writing them at every step cost 3-5 % of a step, eighteenth
-  /// session). In the other steps the entries keep older values; those of the pairs that touch
+  /// contacts() and save() can see: writing them at every step cost ~2 % of a step at 5000
+  /// grains and ~6 % at 1e5, eighteenth session). In the other steps the entries keep older values; those of the pairs that touch
   /// (pair_delta_ > 0, the only ones contacts() exports) are made again by the last step, and
   /// nothing in a step reads them.
   bool store_pair_forces_ = true;
