@@ -1082,9 +1082,8 @@ void System::compute_forces(const Law& law) {
   update_blocks(nt);
   chunk_diss_.assign((n + kChunk - 1) / kChunk, 0.0);
   fill_ghosts(0, 1);
-  store_pair_forces_ = true;
 #pragma omp parallel for schedule(static, 1) num_threads(nt) if (nt > 1)
-  for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b, HUGE_VAL);
+  for (std::size_t b = 0; b < blk_.size() - 1; ++b) pair_block(law, b, HUGE_VAL, true);
   add_cross(0, 1);
   finish_pairs();
   timing.pairs += seconds(t_start, Clock::now());
@@ -1092,7 +1091,7 @@ void System::compute_forces(const Law& law) {
 }
 
 template <class Law>
-void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
+void System::pair_block(const Law& law, std::size_t b, double reach_extra, bool store_f) {
   // Canonical order: every grain's force and torque are the sum of its pair terms in increasing
   // pair index, starting from zero (the order of one serial pass over the list that adds each
   // pair to i and subtracts it from j), except that a grain of blocks 1 and 2 sums the terms of
@@ -1125,7 +1124,6 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra) {
   const int* const PI = pair_i_.data();
   const double* const CN = pair_cn_.data();
   double* const PF = pair_f_.data();
-  const bool store_f = store_pair_forces_;  // (pair_f_: see store_pair_forces_)
   double* const PD = pair_delta_.data();
   double* const HI = Law::kHistory ? hist_.data() : nullptr;
   const double* R = p.radius.data();
@@ -1592,9 +1590,6 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   chunk_diss_.resize((n + kChunk - 1) / kChunk);  // every entry is written by the pair loop
   const int nt = threads_for(n);
   update_blocks(nt);
-  // The pair forces are observable (contacts(), save()) only between calls of run(), after its
-  // last step, the only one that does not make the next step's drift.
-  store_pair_forces_ = !fuse_next;
   if (fuse_next) {
     next_drift_.assign(static_cast<std::size_t>(std::max(nt, 1)), DriftResult{});
     fused_fail_.assign(static_cast<std::size_t>(std::max(nt, 1)), {});
@@ -1758,7 +1753,9 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
   // fuse_next, chunk by chunk after the scan, the next step's first half kick and drift.
   auto tail = [&](std::size_t t, std::size_t team, double reach_extra) {
     const std::size_t nb2 = blk_.size() - 1;  // the blocks of the (possibly rebuilt) list
-    for (std::size_t b = t; b < nb2; b += team) pair_block(law, b, reach_extra);
+    // (The per-pair force records only in the last step of run(), the one without fuse_next:
+    // contacts() and save() see no other; pair_f_.)
+    for (std::size_t b = t; b < nb2; b += team) pair_block(law, b, reach_extra, !fuse_next);
     // The sums of the cross terms onto the receiving grains, by their thread once the other
     // thread's pair loop has made them (the canonical order, pair_block).
     if (nb2 > 1) {

@@ -195,9 +195,9 @@ class System {
   void compute_forces(const Law& law);
   /// Pair forces of row block b (one thread; see the comment in system.cpp); reach_extra: a bound
   /// on dt |v_i - v_j|_1 of every pair (dashpot velocities) for the first pass's cheaper test
-  /// (HUGE_VAL: none, the exact test).
+  /// (HUGE_VAL: none, the exact test); store_f: write the per-pair force records (pair_f_).
   template <class Law>
-  void pair_block(const Law& law, std::size_t b, double reach_extra);
+  void pair_block(const Law& law, std::size_t b, double reach_extra, bool store_f);
   /// After every block's pair_block: the overlap failure, the dissipation sum.
   void finish_pairs();
   /// Copies the receiving grains of thread t's blocks (of a team of team threads) into their
@@ -250,13 +250,12 @@ class System {
   PairList pairs_;
   std::vector<double> pair_cn_;        // damping coefficient per listed pair
   std::vector<double> hist_;           // 3 per listed pair (frictional laws only)
-  std::vector<double> pair_f_;         // 3 per listed pair: force on i of the last evaluation
-  /// The pair loop writes pair_f_ (step_impl: only in the last step of run(), whose forces
-  /// contacts() and save() can see: writing them at every step cost ~2 % of a step at 5000
-  /// grains and ~6 % at 1e5, eighteenth session). In the other steps the entries keep older values; those of the pairs that touch
-  /// (pair_delta_ > 0, the only ones contacts() exports) are made again by the last step, and
-  /// nothing in a step reads them.
-  bool store_pair_forces_ = true;
+  /// 3 per listed pair: force on i of the last evaluation that stored it (pair_block's store_f:
+  /// the initial evaluation and the last step of run(), whose forces contacts() and save() see;
+  /// writing them at every step cost ~2 % of a step at 5000 grains and ~6 % at 1e5, eighteenth
+  /// session). The other steps leave older values; those of the pairs that touch (pair_delta_ >
+  /// 0, the only ones contacts() exports) are made again by the last step, and no step reads them.
+  std::vector<double> pair_f_;
   std::vector<double> pair_delta_;     // overlap per listed pair (0 when not touching)
   // The buffers of the list before the last (rebuild_if_needed builds into them and swaps).
   PairList rb_list_;
