@@ -640,12 +640,65 @@ TEST_SUITE("unit/dem") {
     // and most of them are skipped (axis_gap). Sixteen fast grains cross the periodic faces in x,
     // y and z; a chunk box that did not account for the images would leave out their pairs
     // across a face.
-    System s = gas(1000, 0.001, 0.002, 0.3, 0.5, 0.5, 47);
-    for (std::size_t i = 0; i < s.p.size(); i += 61) s.p.vx[i] = 3, s.p.vy[i] = -2, s.p.vz[i] = 4;
-    s.partial_rebuild_max = 16;
+    // With 143 fast grains in every direction and a cap of 160, the search visits each chunk's
+    // fast grains by their reference z (partial_rebuild): the periodic images in z must be there.
+    for (const auto& [every, cap] : {std::pair{61, 16}, std::pair{7, 160}}) {
+      CAPTURE(cap);
+      System s = gas(1000, 0.001, 0.002, 0.3, 0.5, 0.5, 47);
+      for (std::size_t i = 0; i < s.p.size(); i += static_cast<std::size_t>(every)) {
+        const double sx = i % 2 ? 1 : -1, sz = i % 3 ? 1 : -1;
+        s.p.vx[i] = 3 * sx, s.p.vy[i] = -2, s.p.vz[i] = 4 * sz;
+      }
+      s.partial_rebuild_max = cap;
+      bool covered = true;
+      for (int k = 0; k < 1500 && covered; ++k) s.step(), covered = list_covers(s);
+      CHECK(covered);
+      CHECK(s.partial_rebuilds > 10);
+    }
+  }
+
+  TEST_CASE("partial rebuilds: more than 32 fast grains at once give the bits of full rebuilds (Lees-Edwards)") {
+    // sheared_gas with every fifth grain fast (60 grains, in directions that differ): a partial
+    // rebuild must refresh about all of them at once. With a cap of 32 that is not possible and
+    // full rebuilds follow; with 64 partial rebuilds take their place, and the trajectory stays
+    // bitwise that of full rebuilds (300 grains: no storage sorting, so only a missed pair could
+    // change it). Every pair within reach of the list's bound is listed at every step.
+    auto fast_gas = [](int cap) {
+      System s = sheared_gas(100, 0.2, cap);
+      for (std::size_t i = 0; i < s.p.size(); i += 5) {
+        const double sx = i % 2 ? 1 : -1, sy = i % 3 ? 1 : -1, sz = i % 7 ? 1 : -1;
+        s.p.vx[i] += 2 * sx, s.p.vy[i] = 1.5 * sy, s.p.vz[i] = 2.5 * sz;
+      }
+      return s;
+    };
+    System full = fast_gas(0), p32 = fast_gas(32), p64 = fast_gas(64);
     bool covered = true;
-    for (int k = 0; k < 1500 && covered; ++k) s.step(), covered = list_covers(s);
+    for (int k = 0; k < 3000; ++k) {
+      full.step(), p32.step(), p64.step();
+      covered = covered && list_covers(p64);
+    }
     CHECK(covered);
-    CHECK(s.partial_rebuilds > 10);
+    MESSAGE("full rebuilds: " << full.rebuilds << " without partial ones, " << p32.rebuilds << " with a cap of 32 ("
+                              << p32.partial_rebuilds << " partial), " << p64.rebuilds << " with 64 ("
+                              << p64.partial_rebuilds << " partial)");
+    CHECK(p64.partial_rebuilds > 5);
+    CHECK(p64.rebuilds < p32.rebuilds);
+    CHECK(same_grains(full, p64));
+    CHECK(same_grains(full, p32));
+  }
+
+  TEST_CASE("partial rebuilds: the cap grows with the system, so that the share of grains one may refresh does not fall") {
+    System s;
+    s.partial_rebuild_max = 32;
+    for (std::size_t n : {100u, 4999u, 5000u, 9999u, 10000u, 20000u, 100000u, 1000000u}) {
+      CAPTURE(n);
+      const std::size_t cap = s.partial_rebuild_cap(n);
+      CHECK(cap >= 32);
+      // at least half the share 32 / kPartialGrains from kPartialGrains grains on
+      if (n >= System::kPartialGrains) CHECK(2 * cap * System::kPartialGrains >= 32 * n);
+      CHECK(cap * System::kPartialGrains <= 32 * std::max(n, System::kPartialGrains));
+    }
+    s.partial_rebuild_max = 0;
+    CHECK(s.partial_rebuild_cap(100000) == 0);  // (off stays off)
   }
 }

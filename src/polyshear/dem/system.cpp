@@ -450,7 +450,7 @@ void System::refresh_search_boxes() {
 
 bool System::partial_rebuild() {
   const std::size_t n = p.size();
-  const auto kmax = static_cast<std::size_t>(partial_rebuild_max);
+  const std::size_t kmax = partial_rebuild_cap(n);
   if (kmax == 0 || n < 4 * (kmax + 2) || x_ref_.size() != n) return false;
   const double travel = box.image_travel, strain = box.le_strain;
   const double lx = box.lx, ly = box.ly, lz = box.lz, hx = 0.5 * lx, hy = 0.5 * ly, hz = 0.5 * lz;
@@ -464,6 +464,11 @@ bool System::partial_rebuild() {
   std::vector<std::vector<std::pair<double, int>>>& tops = pr_tops_;
   tops.resize(static_cast<std::size_t>(nt));
   for (auto& v : tops) v.clear(), v.reserve(m + 1);
+  // (A heap of the m largest under that order, its least at the front, then sorted: the same
+  // list as insertion into a sorted one, which cost ~1 ms at 1e5 grains and m = 642.)
+  auto before = [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
+    return a.first > b.first || (a.first == b.first && a.second < b.second);
+  };
   run_on(tm, [&](std::size_t t) {
     std::vector<std::pair<double, int>>& top = tops[t];
     for (std::size_t i = n * t / tops.size(); i < n * (t + 1) / tops.size(); ++i) {
@@ -471,11 +476,14 @@ bool System::partial_rebuild() {
       const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
       const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, box.periodic_z);
       const double u2 = dx * dx + dy * dy + dz * dz;
-      if (top.size() == m && u2 <= top.back().first) continue;
-      auto at = std::upper_bound(top.begin(), top.end(), u2, [](double v, const std::pair<double, int>& e) { return v > e.first; });
-      top.insert(at, {u2, static_cast<int>(i)});
-      if (top.size() > m) top.pop_back();
+      // (a later slot with the same value ranks after the kept ones: skipped, as before; so is a
+      // NaN, which the old sorted insertion dropped too unless fewer than m grains came after it)
+      if (std::isnan(u2) || (top.size() == m && !(u2 > top.front().first))) continue;
+      top.emplace_back(u2, static_cast<int>(i));
+      std::push_heap(top.begin(), top.end(), before);
+      if (top.size() > m) std::pop_heap(top.begin(), top.end(), before), top.pop_back();
     }
+    std::sort(top.begin(), top.end(), before);
   });
   std::vector<std::pair<double, int>>& top = pr_top_;
   top.clear();
@@ -513,6 +521,18 @@ bool System::partial_rebuild() {
     x_ref_[i] = xr, y_ref_[i] = p.y[i], z_ref_[i] = p.z[i];
     grow_search_box(i);  // (boxes only grow until the full build)
   }
+  // The fast grains by reference z (ties by slot), and their largest radius: the search visits,
+  // for each chunk of references, only the fast grains whose z can pass its box test, instead of
+  // testing every fast grain against every chunk (4 ms per partial rebuild at 1e5 grains with k
+  // up to 640; nineteenth session). The same tests follow, so the same pairs are found.
+  std::vector<std::pair<double, int>>& fz = pr_fz_;
+  fz.clear();
+  double rf_max = 0;
+  for (int f : fast) {
+    fz.emplace_back(z_ref_[static_cast<std::size_t>(f)], f);
+    rf_max = std::max(rf_max, p.radius[static_cast<std::size_t>(f)]);
+  }
+  std::sort(fz.begin(), fz.end());
   Box built = box;  // the images of the last full build
   if (built.lees_edwards) {
     built.le_offset = box.le_offset - strain * lz;
@@ -539,11 +559,25 @@ bool System::partial_rebuild() {
   const std::size_t c0 = nc * t / found.size(), c1 = nc * (t + 1) / found.size();
   const double* const SB = search_box_.data();
   const bool le = box.lees_edwards, pz = box.periodic_z;
-  for (int f : fast) {
+  for (std::size_t ch = c0; ch < c1; ++ch) {
+  const double* const B = SB + 7 * ch;
+  // The z intervals in which a fast grain's reference can pass the z test below (axis_gap <
+  // reach, with the largest reach of any fast grain, widened against round-off), merged.
+  const double rz = (rf_max + skin + travel + B[6]) * (1 + 1e-9) + 1e-12 * lz;
+  double iv[5][2];
+  int ni = 0;
+  for (int m = pz ? -2 : 0; m <= (pz ? 2 : 0); ++m) {
+    const double a = B[4] + m * lz - rz, b = B[5] + m * lz + rz;
+    if (ni > 0 && a <= iv[ni - 1][1]) iv[ni - 1][1] = std::max(iv[ni - 1][1], b);
+    else iv[ni][0] = a, iv[ni][1] = b, ++ni;
+  }
+  for (int q = 0; q < ni; ++q) {
+  const auto zlo = std::lower_bound(fz.begin(), fz.end(), std::make_pair(iv[q][0], INT_MIN));
+  const auto zhi = std::upper_bound(fz.begin(), fz.end(), std::make_pair(iv[q][1], INT_MAX));
+  for (auto it = zlo; it < zhi; ++it) {
+    const int f = it->second;
     const auto i = static_cast<std::size_t>(f);
     const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
-    for (std::size_t ch = c0; ch < c1; ++ch) {
-    const double* const B = SB + 7 * ch;
     const double reach = ci + B[6];
     // (x as the test below: not with Lees-Edwards images, whose x shift depends on the pair)
     if ((!le && axis_gap(xi, B[0], B[1], lx, true) >= reach) || axis_gap(yi, B[2], B[3], ly, true) >= reach ||
@@ -563,7 +597,8 @@ bool System::partial_rebuild() {
       if (dx * dx + dy * dy + dz * dz < cut * cut)
         got.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
     }
-    }
+  }
+  }
   }
   };
   run_on(tm, search);

@@ -126,7 +126,7 @@ class System {
   /// check fails (gap_bound(u_1, u_2) >= skin, u the displacements since each grain's list
   /// reference, relative to the affine flow of Box::le_strain), but the (k+1)-th and (k+2)-th
   /// largest displacements leave room (gap_bound(u_(k+1), u_(k+2)) < kPartialRoom skin) for some
-  /// k <= partial_rebuild_max, only the k fastest grains get new references (their current
+  /// k <= partial_rebuild_cap(n), only the k fastest grains get new references (their current
   /// positions, carried back along the affine flow) and their missing pairs are
   /// added to the list (a search of their neighbourhoods over every grain's reference position);
   /// the list stays a valid superset with the same check, and a full rebuild follows when no k
@@ -135,7 +135,17 @@ class System {
   /// sort_every-th full rebuild) come at other steps: at 512 grains and more the trajectory
   /// differs from that without partial rebuilds at round-off (it stays bitwise independent of
   /// the thread count and continues bitwise from checkpoints). 0: off. Not part of checkpoints.
+  /// (Per kPartialGrains grains: partial_rebuild_cap.)
   int partial_rebuild_max = kDefaultPartialRebuildMax;
+  /// The largest k of a partial rebuild in a system of n grains: partial_rebuild_max per
+  /// kPartialGrains grains (at least partial_rebuild_max), so that the share of the grains a
+  /// partial rebuild may refresh does not fall with the system size. With a fixed 32, the full
+  /// rebuilds of the dense sheared 1e5 packing came every 85 steps against 154 at 5000
+  /// (nineteenth session, docs/performance.md): more grains, more of them fast.
+  std::size_t partial_rebuild_cap(std::size_t n) const {
+    return static_cast<std::size_t>(std::max(partial_rebuild_max, 0)) * std::max<std::size_t>(1, n / kPartialGrains);
+  }
+  static constexpr std::size_t kPartialGrains = 5000;
   /// Testing aid: the pair loop's first pass takes the exact decision of pair_geometry at every
   /// step instead of the superset bound from the drift's largest dashpot speed (2 dt max |q|_1).
   /// Either gives the same bits when that bound holds; a test compares them.
@@ -219,7 +229,7 @@ class System {
   /// Rebuilds the Verlet list when force or moved (the list is no longer valid: computed by the
   /// caller, see step_impl).
   void rebuild_if_needed(bool force, bool moved = false);
-  /// The partial rebuild of partial_rebuild_max (false: not possible, a full rebuild is needed).
+  /// The partial rebuild of partial_rebuild_cap (false: not possible, a full rebuild is needed).
   bool partial_rebuild();
   /// c_n of the listed pair (i, j) as every rebuild (full or partial) stores it: 2 xi sqrt(m_eff
   /// kn) (damping_coefficient), two_xi = 2 damping_ratio(e_n) computed once by the caller.
@@ -265,6 +275,7 @@ class System {
   std::vector<std::pair<double, int>> pr_top_;
   std::vector<std::vector<std::pair<double, int>>> pr_tops_;  // per thread
   std::vector<int> pr_fast_;
+  std::vector<std::pair<double, int>> pr_fz_;  // the fast grains by reference z (partial_rebuild)
   std::vector<std::pair<int, int>> pr_add_;
   std::vector<std::size_t> pr_at_;  // the insertion points of pr_add_ in the list
   // partial_rebuild's search: per chunk of kSearchChunk slots, the bounding box of the list
