@@ -471,17 +471,32 @@ bool System::partial_rebuild() {
   };
   run_on(tm, [&](std::size_t t) {
     std::vector<std::pair<double, int>>& top = tops[t];
-    for (std::size_t i = n * t / tops.size(); i < n * (t + 1) / tops.size(); ++i) {
-      const double dx = near_image(p.x[i] - x_ref_[i] - strain * z_ref_[i], lx, hx, true);
-      const double dy = near_image(p.y[i] - y_ref_[i], ly, hy, true);
-      const double dz = near_image(p.z[i] - z_ref_[i], lz, hz, box.periodic_z);
-      const double u2 = dx * dx + dy * dy + dz * dz;
-      // (a later slot with the same value ranks after the kept ones: skipped, as before; so is a
-      // NaN, which the old sorted insertion dropped too unless fewer than m grains came after it)
-      if (std::isnan(u2) || (top.size() == m && !(u2 > top.front().first))) continue;
-      top.emplace_back(u2, static_cast<int>(i));
-      std::push_heap(top.begin(), top.end(), before);
-      if (top.size() > m) std::pop_heap(top.begin(), top.end(), before), top.pop_back();
+    const double *const X = p.x.data(), *const Y = p.y.data(), *const Z = p.z.data();
+    const double *const XR = x_ref_.data(), *const YR = y_ref_.data(), *const ZR = z_ref_.data();
+    const double lzp = box.periodic_z ? lz : 0.0;
+    // In blocks: the squared displacements element-wise (vectorised; near_image_select differs
+    // from near_image only in the sign of a zero, which the square does not see), then the heap.
+    alignas(64) double U2[kChunk];
+    for (std::size_t b0 = n * t / tops.size(), b1 = n * (t + 1) / tops.size(); b0 < b1; b0 += kChunk) {
+      const std::size_t nb = std::min(kChunk, b1 - b0);
+#pragma omp simd
+      for (std::size_t q = 0; q < nb; ++q) {
+        const std::size_t i = b0 + q;
+        const double dx = near_image_select(X[i] - XR[i] - strain * ZR[i], lx, hx);
+        const double dy = near_image_select(Y[i] - YR[i], ly, hy);
+        const double dz = near_image_select(Z[i] - ZR[i], lzp, hz);
+        U2[q] = dx * dx + dy * dy + dz * dz;
+      }
+      for (std::size_t q = 0; q < nb; ++q) {
+        const double u2 = U2[q];
+        // (a later slot with the same value ranks after the kept ones: skipped, as before; so is
+        // a NaN, which the old sorted insertion dropped too unless fewer than m grains came after
+        // it)
+        if (std::isnan(u2) || (top.size() == m && !(u2 > top.front().first))) continue;
+        top.emplace_back(u2, static_cast<int>(b0 + q));
+        std::push_heap(top.begin(), top.end(), before);
+        if (top.size() > m) std::pop_heap(top.begin(), top.end(), before), top.pop_back();
+      }
     }
     std::sort(top.begin(), top.end(), before);
   });
@@ -583,16 +598,30 @@ bool System::partial_rebuild() {
     if ((!le && axis_gap(xi, B[0], B[1], lx, true) >= reach) || axis_gap(yi, B[2], B[3], ly, true) >= reach ||
         axis_gap(zi, B[4], B[5], lz, pz) >= reach)
       continue;
-    for (std::size_t j = ch * kSearchChunk, j1 = std::min(n, (ch + 1) * kSearchChunk); j < j1; ++j) {
-      double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
-      // A cheap reject by the plain periodic image first, then the exact minimum image.
-      const double ax = std::abs(dx), ay = std::abs(dy), az = std::abs(dz);
+    // A cheap reject of the chunk's references first (element-wise, vectorised), then the exact
+    // minimum image for those left. (Conservative: the Lees-Edwards x image is shifted, so x is
+    // left out there; z references may lie up to a skin outside [0, lz), where lz - az < 0 gives
+    // the image's distance squared. Each term is the minimum image's distance along its axis up
+    // to round-off, which the tolerance covers, so only pairs the exact test would drop are
+    // skipped. The squared sum, not each axis alone, and the reject apart from the exact test,
+    // whose floor() divisions were most of a partial rebuild's search at 1e5 grains: nineteenth
+    // session.)
+    const std::size_t j0 = ch * kSearchChunk, nj = std::min(n, j0 + kSearchChunk) - j0;
+    alignas(64) unsigned char keep[kSearchChunk];
+    const double lxe = le ? HUGE_VAL : lx, lzp = pz ? lz : HUGE_VAL;
+#pragma omp simd
+    for (std::size_t q = 0; q < nj; ++q) {
+      const std::size_t j = j0 + q;
+      const double ax = std::abs(XR[j] - xi), ay = std::abs(YR[j] - yi), az = std::abs(ZR[j] - zi);
       const double cut = ci + R[j];
-      // (Conservative: the Lees-Edwards x image is shifted; z references may lie up to a skin
-      // outside [0, lz), where lz - az < 0 passes.)
-      const bool maybe = (std::min(ax, lx - ax) < cut || box.lees_edwards) && std::min(ay, ly - ay) < cut &&
-                         (box.periodic_z ? std::min(az, lz - az) : az) < cut;
-      if (!maybe || j == i) continue;
+      const double sx = le ? 0.0 : std::min(ax, lxe - ax), sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
+      keep[q] = sx * sx + sy * sy + sz * sz < cut * cut * (1 + 1e-9) ? 1 : 0;
+    }
+    for (std::size_t q = 0; q < nj; ++q) {
+      const std::size_t j = j0 + q;
+      if (!keep[q] || j == i) continue;
+      double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
+      const double cut = ci + R[j];
       built.minimum_image(dx, dy, dz);
       if (dx * dx + dy * dy + dz * dz < cut * cut)
         got.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
