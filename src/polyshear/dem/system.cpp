@@ -469,6 +469,10 @@ bool System::partial_rebuild() {
   auto before = [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
     return a.first > b.first || (a.first == b.first && a.second < b.second);
   };
+  // Each thread over the slots of the blocks it owns in the step (their data are in its core's
+  // cache; halves of the slots took as long on two threads as on one at 20000 grains,
+  // nineteenth session): owned_ranges.
+  const std::vector<std::pair<std::size_t, std::size_t>> own = owned_ranges(n, tops.size());
   run_on(tm, [&](std::size_t t) {
     std::vector<std::pair<double, int>>& top = tops[t];
     const double *const X = p.x.data(), *const Y = p.y.data(), *const Z = p.z.data();
@@ -477,7 +481,8 @@ bool System::partial_rebuild() {
     // In blocks: the squared displacements element-wise (vectorised; near_image_select differs
     // from near_image only in the sign of a zero, which the square does not see), then the heap.
     alignas(64) double U2[kChunk];
-    for (std::size_t b0 = n * t / tops.size(), b1 = n * (t + 1) / tops.size(); b0 < b1; b0 += kChunk) {
+    for (std::size_t r = t; r < own.size(); r += tops.size())
+    for (std::size_t b0 = own[r].first, b1 = own[r].second; b0 < b1; b0 += kChunk) {
       const std::size_t nb = std::min(kChunk, b1 - b0);
 #pragma omp simd
       for (std::size_t q = 0; q < nb; ++q) {
@@ -571,10 +576,11 @@ bool System::partial_rebuild() {
   std::vector<std::pair<int, int>>& got = found[t];
   got.clear();
   const std::size_t nc = (n + kSearchChunk - 1) / kSearchChunk;
-  const std::size_t c0 = nc * t / found.size(), c1 = nc * (t + 1) / found.size();
   const double* const SB = search_box_.data();
   const bool le = box.lees_edwards, pz = box.periodic_z;
-  for (std::size_t ch = c0; ch < c1; ++ch) {
+  // (the chunks of the blocks this thread owns; the block bounds are whole chunks)
+  for (std::size_t r = t; r < own.size(); r += found.size())
+  for (std::size_t ch = own[r].first / kSearchChunk; ch < std::min(nc, (own[r].second + kSearchChunk - 1) / kSearchChunk); ++ch) {
   const double* const B = SB + 7 * ch;
   // The z intervals in which a fast grain's reference can pass the z test below (axis_gap <
   // reach, with the largest reach of any fast grain, widened against round-off), merged.
@@ -974,6 +980,17 @@ std::vector<std::size_t> System::block_bounds(std::size_t n) {
   const std::size_t p1 = at(0.25), p2 = at(0.75);
   if (p1 < p2 && p2 < n) out = {p1, p2};
   return out;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> System::owned_ranges(std::size_t n, std::size_t team) {
+  const std::vector<std::size_t> b = block_bounds(n);
+  if (team < 2 || b.size() != 2) {
+    std::vector<std::pair<std::size_t, std::size_t>> out;
+    for (std::size_t t = 0; t < std::max<std::size_t>(team, 1); ++t) out.emplace_back(n * t / std::max<std::size_t>(team, 1), n * (t + 1) / std::max<std::size_t>(team, 1));
+    return out;
+  }
+  // range r belongs to thread r % team: thread 0 blocks 0 and 2, thread 1 block 1
+  return {{0, b[0]}, {b[0], b[1]}, {b[1], n}};
 }
 
 void System::size_records(std::size_t n) {

@@ -192,6 +192,10 @@ class System {
   /// checkpoints and every thread count give the same blocks, which the canonical order of the
   /// force sums depends on (system.cpp, pair_block).
   static std::vector<std::size_t> block_bounds(std::size_t n);
+  /// Slot ranges of a loop split over a team of `team` threads by the blocks each owns in the
+  /// step: range r belongs to thread r % team (two threads and three blocks: 0 and 2 to thread 0,
+  /// 1 to thread 1; otherwise contiguous equal ranges, one per thread).
+  static std::vector<std::pair<std::size_t, std::size_t>> owned_ranges(std::size_t n, std::size_t team);
   /// Pair list over storage slots (for tests).
   const PairList& pair_list() const { return pairs_; }
   /// Grain index of storage slot s (see sort_every).
