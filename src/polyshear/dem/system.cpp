@@ -469,9 +469,10 @@ bool System::partial_rebuild() {
   auto before = [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
     return a.first > b.first || (a.first == b.first && a.second < b.second);
   };
-  // Each thread over the slots of the blocks it owns in the step (their data are in its core's
-  // cache; halves of the slots took as long on two threads as on one at 20000 grains,
-  // nineteenth session): owned_ranges.
+  // Each thread over the slots of the blocks it owns in the step (owned_ranges: their data were
+  // last written by its own drift). The search below gains from it (89 -> 82 us per partial
+  // rebuild on two threads at 20000 grains, nineteenth session); this loop, which streams its
+  // arrays, takes ~72 us there on one thread and on two either way.
   const std::vector<std::pair<std::size_t, std::size_t>> own = owned_ranges(n, tops.size());
   run_on(tm, [&](std::size_t t) {
     std::vector<std::pair<double, int>>& top = tops[t];
