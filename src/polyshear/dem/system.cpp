@@ -463,9 +463,11 @@ bool System::partial_rebuild() {
   Team* const tm = nt > 1 ? team_for(static_cast<std::size_t>(nt)) : nullptr;
   std::vector<std::vector<std::pair<double, int>>>& tops = pr_tops_;
   tops.resize(static_cast<std::size_t>(nt));
-  for (auto& v : tops) v.clear(), v.reserve(m + 1);
-  // (A heap of the m largest under that order, its least at the front, then sorted: the same
-  // list as insertion into a sorted one, which cost ~1 ms at 1e5 grains and m = 642.)
+  for (auto& v : tops) v.clear(), v.reserve(2 * m + 1);
+  // (The candidates above the least of the best m so far, cut back to the best m by nth_element
+  // whenever they reach 2 m, then sorted: the same list as insertion into a sorted one, which
+  // cost ~1 ms at 1e5 grains and m = 642, and as a heap, whose m ln(n / m) insertions were most
+  // of the ~70 us at 20000 grains, on one thread and on two alike.)
   auto before = [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
     return a.first > b.first || (a.first == b.first && a.second < b.second);
   };
@@ -476,6 +478,13 @@ bool System::partial_rebuild() {
   const std::vector<std::pair<std::size_t, std::size_t>> own = owned_ranges(n, tops.size());
   run_on(tm, [&](std::size_t t) {
     std::vector<std::pair<double, int>>& top = tops[t];
+    double least = -HUGE_VAL;  // the m-th best so far once there were m (full)
+    bool full = false;
+    auto cut_back = [&] {
+      std::nth_element(top.begin(), top.begin() + static_cast<std::ptrdiff_t>(m - 1), top.end(), before);
+      top.resize(m);
+      least = top[m - 1].first, full = true;
+    };
     const double *const X = p.x.data(), *const Y = p.y.data(), *const Z = p.z.data();
     const double *const XR = x_ref_.data(), *const YR = y_ref_.data(), *const ZR = z_ref_.data();
     const double lzp = box.periodic_z ? lz : 0.0;
@@ -498,12 +507,12 @@ bool System::partial_rebuild() {
         // (a later slot with the same value ranks after the kept ones: skipped, as before; so is
         // a NaN, which the old sorted insertion dropped too unless fewer than m grains came after
         // it)
-        if (std::isnan(u2) || (top.size() == m && !(u2 > top.front().first))) continue;
+        if (std::isnan(u2) || (full && !(u2 > least))) continue;
         top.emplace_back(u2, static_cast<int>(b0 + q));
-        std::push_heap(top.begin(), top.end(), before);
-        if (top.size() > m) std::pop_heap(top.begin(), top.end(), before), top.pop_back();
+        if (top.size() == 2 * m) cut_back();
       }
     }
+    if (top.size() > m) cut_back();
     std::sort(top.begin(), top.end(), before);
   });
   std::vector<std::pair<double, int>>& top = pr_top_;
