@@ -655,6 +655,20 @@ TEST_SUITE("unit/dem") {
       CHECK(covered);
       CHECK(s.partial_rebuilds > 10);
     }
+    // z not periodic (as between walls; here no walls, and the grains spread beyond the box in
+    // z): the search's z intervals have no images.
+    System s = gas(1000, 0.001, 0.002, 0.3, 0.5, 0.5, 47);
+    s.box.periodic_z = false;
+    for (std::size_t i = 0; i < s.p.size(); i += 7) {
+      const double sx = i % 2 ? 1 : -1, sz = i % 3 ? 1 : -1;
+      s.p.vx[i] = 3 * sx, s.p.vy[i] = -2, s.p.vz[i] = 4 * sz;
+    }
+    s.partial_rebuild_max = 160;
+    s.initialise();
+    bool covered = true;
+    for (int k = 0; k < 800 && covered; ++k) s.step(), covered = list_covers(s);
+    CHECK(covered);
+    CHECK(s.partial_rebuilds > 10);
   }
 
   TEST_CASE("partial rebuilds: more than 32 fast grains at once give the bits of full rebuilds (Lees-Edwards)") {
