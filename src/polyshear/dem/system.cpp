@@ -489,7 +489,8 @@ bool System::partial_rebuild() {
     const double *const XR = x_ref_.data(), *const YR = y_ref_.data(), *const ZR = z_ref_.data();
     const double lzp = box.periodic_z ? lz : 0.0;
     // In blocks: the squared displacements element-wise (vectorised; near_image_select differs
-    // from near_image only in the sign of a zero, which the square does not see), then the heap.
+    // from near_image only in the sign of a zero, which the square does not see), then the
+    // candidates.
     alignas(64) double U2[kChunk];
     for (std::size_t r = t; r < own.size(); r += tops.size())
     for (std::size_t b0 = own[r].first, b1 = own[r].second; b0 < b1; b0 += kChunk) {
@@ -519,10 +520,7 @@ bool System::partial_rebuild() {
   top.clear();
   for (const auto& v : tops) {  // (by displacement, decreasing, then by slot)
     std::vector<std::pair<double, int>> both;
-    std::merge(top.begin(), top.end(), v.begin(), v.end(), std::back_inserter(both),
-               [](const std::pair<double, int>& a, const std::pair<double, int>& b) {
-                 return a.first > b.first || (a.first == b.first && a.second < b.second);
-               });
+    std::merge(top.begin(), top.end(), v.begin(), v.end(), std::back_inserter(both), before);
     if (both.size() > m) both.resize(m);
     top.swap(both);
   }
@@ -597,8 +595,8 @@ bool System::partial_rebuild() {
   const double rz = (rf_max + skin + travel + B[6]) * (1 + 1e-9) + 1e-12 * lz;
   double iv[5][2];
   int ni = 0;
-  for (int m = pz ? -2 : 0; m <= (pz ? 2 : 0); ++m) {
-    const double a = B[4] + m * lz - rz, b = B[5] + m * lz + rz;
+  for (int im = pz ? -2 : 0; im <= (pz ? 2 : 0); ++im) {  // (the images of axis_gap)
+    const double a = B[4] + im * lz - rz, b = B[5] + im * lz + rz;
     if (ni > 0 && a <= iv[ni - 1][1]) iv[ni - 1][1] = std::max(iv[ni - 1][1], b);
     else iv[ni][0] = a, iv[ni][1] = b, ++ni;
   }
@@ -624,13 +622,13 @@ bool System::partial_rebuild() {
     // session.)
     const std::size_t j0 = ch * kSearchChunk, nj = std::min(n, j0 + kSearchChunk) - j0;
     alignas(64) unsigned char keep[kSearchChunk];
-    const double lxe = le ? HUGE_VAL : lx, lzp = pz ? lz : HUGE_VAL;
+    const double lzp = pz ? lz : HUGE_VAL;
 #pragma omp simd
     for (std::size_t q = 0; q < nj; ++q) {
       const std::size_t j = j0 + q;
       const double ax = std::abs(XR[j] - xi), ay = std::abs(YR[j] - yi), az = std::abs(ZR[j] - zi);
       const double cut = ci + R[j];
-      const double sx = le ? 0.0 : std::min(ax, lxe - ax), sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
+      const double sx = le ? 0.0 : std::min(ax, lx - ax), sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
       keep[q] = sx * sx + sy * sy + sz * sz < cut * cut * (1 + 1e-9) ? 1 : 0;
     }
     for (std::size_t q = 0; q < nj; ++q) {
@@ -995,8 +993,9 @@ std::vector<std::size_t> System::block_bounds(std::size_t n) {
 std::vector<std::pair<std::size_t, std::size_t>> System::owned_ranges(std::size_t n, std::size_t team) {
   const std::vector<std::size_t> b = block_bounds(n);
   if (team < 2 || b.size() != 2) {
+    const std::size_t k = std::max<std::size_t>(team, 1);
     std::vector<std::pair<std::size_t, std::size_t>> out;
-    for (std::size_t t = 0; t < std::max<std::size_t>(team, 1); ++t) out.emplace_back(n * t / std::max<std::size_t>(team, 1), n * (t + 1) / std::max<std::size_t>(team, 1));
+    for (std::size_t t = 0; t < k; ++t) out.emplace_back(n * t / k, n * (t + 1) / k);
     return out;
   }
   // range r belongs to thread r % team: thread 0 blocks 0 and 2, thread 1 block 1
