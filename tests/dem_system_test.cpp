@@ -641,34 +641,29 @@ TEST_SUITE("unit/dem") {
     // y and z; a chunk box that did not account for the images would leave out their pairs
     // across a face.
     // With 143 fast grains in every direction and a cap of 160, the search visits each chunk's
-    // fast grains by their reference z (partial_rebuild): the periodic images in z must be there.
-    for (const auto& [every, cap] : {std::pair{61, 16}, std::pair{7, 160}}) {
-      CAPTURE(cap);
+    // fast grains by their reference z (partial_rebuild): the periodic images in z must be there;
+    // with z not periodic (as between walls; here no walls, and the grains spread beyond the box
+    // in z) the z intervals have no images.
+    struct Case {
+      int every, cap;
+      bool periodic_z;
+      int steps;
+    };
+    for (const Case& c : {Case{61, 16, true, 1500}, Case{7, 160, true, 1500}, Case{7, 160, false, 800}}) {
+      CAPTURE(c.cap);
+      CAPTURE(c.periodic_z);
       System s = gas(1000, 0.001, 0.002, 0.3, 0.5, 0.5, 47);
-      for (std::size_t i = 0; i < s.p.size(); i += static_cast<std::size_t>(every)) {
+      if (!c.periodic_z) s.box.periodic_z = false, s.initialise();
+      for (std::size_t i = 0; i < s.p.size(); i += static_cast<std::size_t>(c.every)) {
         const double sx = i % 2 ? 1 : -1, sz = i % 3 ? 1 : -1;
         s.p.vx[i] = 3 * sx, s.p.vy[i] = -2, s.p.vz[i] = 4 * sz;
       }
-      s.partial_rebuild_max = cap;
+      s.partial_rebuild_max = c.cap;
       bool covered = true;
-      for (int k = 0; k < 1500 && covered; ++k) s.step(), covered = list_covers(s);
+      for (int k = 0; k < c.steps && covered; ++k) s.step(), covered = list_covers(s);
       CHECK(covered);
       CHECK(s.partial_rebuilds > 10);
     }
-    // z not periodic (as between walls; here no walls, and the grains spread beyond the box in
-    // z): the search's z intervals have no images.
-    System s = gas(1000, 0.001, 0.002, 0.3, 0.5, 0.5, 47);
-    s.box.periodic_z = false;
-    for (std::size_t i = 0; i < s.p.size(); i += 7) {
-      const double sx = i % 2 ? 1 : -1, sz = i % 3 ? 1 : -1;
-      s.p.vx[i] = 3 * sx, s.p.vy[i] = -2, s.p.vz[i] = 4 * sz;
-    }
-    s.partial_rebuild_max = 160;
-    s.initialise();
-    bool covered = true;
-    for (int k = 0; k < 800 && covered; ++k) s.step(), covered = list_covers(s);
-    CHECK(covered);
-    CHECK(s.partial_rebuilds > 10);
   }
 
   TEST_CASE("partial rebuilds: more than 32 fast grains at once give the bits of full rebuilds (Lees-Edwards)") {
