@@ -1430,7 +1430,9 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra, bool 
                 const double cx = B.cx[c], cy = B.cy[c], cz = B.cz[c];
                 const double ai = ri - 0.5 * delta;
                 TX[i] += ai * cx, TY[i] += ai * cy, TZ[i] += ai * cz;
-                const double aj = R[j] - 0.5 * delta;
+                // (j's radius from its packed record, not R[j]: one line fewer for a j far
+                // from i; 0.99 at 1e5 and 5000, twentieth session)
+                const double aj = B.rj[c] - 0.5 * delta;
                 if (!cross) TX[j] += aj * cx, TY[j] += aj * cy, TZ[j] += aj * cz;
                 else xa[3] += aj * cx, xa[4] += aj * cy, xa[5] += aj * cz;
               }
