@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Interleaved before/after rounds on cached packings (docs/performance.md): for every round, every
 # N, every binary and every thread count, one `shear-sim --resume WORK/poly-le<N>.ckpt` run; prints
-# the wall ns per particle-step and the time split of the shear summary line, and the md5 of the
-# TSV series (equal md5 = byte-identical results). At the end, per N and thread count, every
-# binary's median and quartiles over the rounds and, for every binary after the first, the
+# the wall ns per particle-step and the time split of the shear summary line, and the state
+# fingerprint of the summary ("state H", System::state_fingerprint: equal = the same bits; for a
+# binary without it, "tsv:" and the md5 of the TSV series, which hides last-bit differences). At
+# the end, per N and thread count, every binary's median and quartiles over the rounds and, for every binary after the first, the
 # median and quartiles of its ratio to the first binary in the same round (with 3 rounds the
 # quartiles are the extremes).
 #
@@ -25,7 +26,7 @@ WORKLOAD=${WORKLOAD:-poly-le}
 [ $# -ge 1 ] || { echo "usage: bench/ab.sh SHEAR_SIM ..." >&2; exit 2; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-printf "%-5s %6s %3s %-28s %9s %8s %-32s %s\n" round N thr binary "ns/p-step" rebuilds "md5 of the TSV" "split % (neighbour pairs walls integrate)"
+printf "%-5s %6s %3s %-28s %9s %8s %-32s %s\n" round N thr binary "ns/p-step" rebuilds "state (bits)" "split % (neighbour pairs walls integrate)"
 k=0  # (the binary's position in the arguments)
 for r in $(seq 1 "$ROUNDS"); do
   for n in $NS; do
@@ -38,7 +39,9 @@ for r in $(seq 1 "$ROUNDS"); do
         ns=$(sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/' <<<"$l")
         rb=$(sed -E 's/.* ([0-9]+) rebuilds, .*/\1/' <<<"$l")
         sp=$(sed -E 's/.*split %: neighbour ([0-9.-]+) pairs ([0-9.-]+) walls ([0-9.-]+) integrate ([0-9.-]+).*/\1 \2 \3 \4/' <<<"$l")
-        printf "%-5s %6s %3s %-28s %9s %8s %-32s %s\n" "$r" "$n" "$t" "$(basename "$(dirname "$b")")/$(basename "$b")" "$ns" "$rb" "$(md5sum <"$tmp/o.tsv" | cut -c1-32)" "$sp"
+        st=$(grep -o '; state [0-9a-f]*' <<<"$l" | cut -d' ' -f3 || true)
+        [ -n "$st" ] || st="tsv:$(md5sum <"$tmp/o.tsv" | cut -c1-28)"
+        printf "%-5s %6s %3s %-28s %9s %8s %-32s %s\n" "$r" "$n" "$t" "$(basename "$(dirname "$b")")/$(basename "$b")" "$ns" "$rb" "$st" "$sp"
         printf "%s %s %s %s %s\n" "$r" "$n" "$t" "$k" "$ns" >>"$tmp/rows"
         k=$((k + 1))
       done

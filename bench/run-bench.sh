@@ -58,7 +58,8 @@
 # drawn with shear-sim's own generator (same law, not the same numbers). One difference remains
 # in the contact law: shear-sim's damping gives e_n = 0.5 for every pair, LAMMPS's gran/hooke one
 # mass-specific gamma_n (e_n = 0.5 only for two 5 cm grains).
-# Also checks that the series of every thread count is byte-identical to the one-thread run.
+# Also checks that every thread count ends in the one-thread run's bits: the same TSV series and
+# the same state fingerprint (the summary's "state H", System::state_fingerprint).
 #
 # Size scan (SCAN="1000 5000 20000 100000"): fresh runs from the dilute initial column, stopped after
 # PS/N steps of the compaction phase (no compacted packing needed), poly workload, one thread, box
@@ -200,6 +201,10 @@ for wl in $WORKLOADS; do
       done
       if [ "$t" != 1 ] && [ -s "$WORK/$tag.t1.r1.tsv" ] && ! cmp -s "$out.tsv" "$WORK/$tag.t1.r1.tsv"; then
         echo "run-bench: $tag: the series with $t threads differs from 1 thread" >&2
+      fi
+      fp() { grep -o '; state [0-9a-f]*' "$1" || true; }
+      if [ "$t" != 1 ] && [ -s "$WORK/$tag.t1.r1.err" ] && [ "$(fp "$out.err")" != "$(fp "$WORK/$tag.t1.r1.err")" ]; then
+        echo "run-bench: $tag: the final state with $t threads differs from 1 thread (state fingerprint)" >&2
       fi
       medw=$(printf "%s\n" "${walls[@]}" | median)
       medc=$(printf "%s\n" "${cpus[@]}" | median)

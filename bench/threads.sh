@@ -13,8 +13,9 @@
 # copy of the run: what the machine gives two independent jobs, memory and caches shared), and
 #   side ceiling = t(faster) / t_side, t_side = 1 / (1/t_0' + 1/t_1') of the side-by-side times,
 # the speed-up two independent jobs would give (thirteenth session: 1.9-2.0 while the two-thread
-# run gave 1.5); and the medians over the rounds. The series of the two-thread run must equal the one-thread one
-# (md5 of the TSV).
+# run gave 1.5); and the medians over the rounds. The two-thread run must end in the one-thread
+# run's bits: the same state fingerprint (the summary's "state H", System::state_fingerprint) and
+# the same TSV ("yes"); a binary without the fingerprint is compared by its TSV alone ("tsv").
 #
 # Each round also prints the one-way cache-line latency between CPU 0 and 1 (bench/core-latency,
 # eleventh session: 185-211 ns in the VM's slow two-thread state).
@@ -42,6 +43,7 @@ run() {  # N threads [cpu [tag]] -> wall ns per particle-step; the TSV in $tmp/o
   local pin=()
   [ -n "${3:-}" ] && pin=(taskset -c "$3")
   "${pin[@]}" "$SIM" --resume "$WORK/poly-le$1.ckpt" --any-version --threads "$2" --quiet --tsv >"$tmp/o$2${4:-}.tsv" 2>"$tmp/o${4:-}.err"
+  { grep -o '; state [0-9a-f]*' "$tmp/o${4:-}.err" || true; } >"$tmp/st$2${4:-}"
   grep 'shear:' "$tmp/o${4:-}.err" | sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/'
 }
 side() {  # N -> the wall ns per particle-step of one-thread runs on CPU 0 and CPU 1 at the same time
@@ -54,12 +56,14 @@ side() {  # N -> the wall ns per particle-step of one-thread runs on CPU 0 and C
 # shear-sim binary or LATENCY=path; "-" when not built: cmake --build build --target core-latency).
 LAT=${LATENCY:-$(dirname "$SIM")/core-latency}
 lat() { if [ -x "$LAT" ]; then "$LAT" 0 1 | sed -E 's/.*latency ([0-9]+) ns.*/\1/'; else echo -; fi; }
-printf "%-5s %6s %9s %9s %9s %9s %8s %11s %13s %12s %7s %s\n" round N "1thr cpu0" "1thr cpu1" "2thr" speed-up ceiling efficiency "side by side" "side ceiling" "lat ns" "md5 2thr = 1thr"
+printf "%-5s %6s %9s %9s %9s %9s %8s %11s %13s %12s %7s %s\n" round N "1thr cpu0" "1thr cpu1" "2thr" speed-up ceiling efficiency "side by side" "side ceiling" "lat ns" "2thr bits = 1thr"
 for n in $NS; do
   [ -s "$WORK/poly-le$n.ckpt" ] || { echo "threads: $WORK/poly-le$n.ckpt missing (run bench/run-bench.sh $WORK first)" >&2; exit 2; }
   for r in $(seq 1 "$ROUNDS"); do
     a=$(run "$n" 1 0); b=$(run "$n" 1 1); c=$(run "$n" 2); read -r a2 b2 < <(side "$n"); l=$(lat)
-    same=$(cmp -s "$tmp/o1.tsv" "$tmp/o2.tsv" && echo yes || echo NO)
+    if ! cmp -s "$tmp/o1.tsv" "$tmp/o2.tsv" || ! cmp -s "$tmp/st1" "$tmp/st2"; then same=NO
+    elif [ -s "$tmp/st1" ]; then same=yes
+    else same=tsv; fi
     awk -v r="$r" -v n="$n" -v a="$a" -v b="$b" -v c="$c" -v a2="$a2" -v b2="$b2" -v s="$same" -v l="$l" 'BEGIN {
       f = a < b ? a : b; ti = 1 / (1 / a + 1 / b); ts = 1 / (1 / a2 + 1 / b2);
       printf "%-5s %6s %9.2f %9.2f %9.2f %9.2f %8.2f %11.2f %13s %12.2f %7s %s\n", r, n, a, b, c, f / c, f / ti, ti / c,

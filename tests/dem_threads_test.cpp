@@ -99,7 +99,33 @@ TEST_SUITE("unit/dem") {
         same = same && a.p.x[i] == b.p.x[i] && a.p.z[i] == b.p.z[i] && a.p.vx[i] == b.p.vx[i] &&
                a.p.wy[i] == b.p.wy[i] && a.p.tz[i] == b.p.tz[i];
       CHECK(same);
+      CHECK(a.state_fingerprint() == b.state_fingerprint());
     }
+  }
+
+  TEST_CASE("state_fingerprint: equal states give equal fingerprints; one ulp of any grain's state changes it") {
+    // The benchmarks compare runs by it (their printed series hide last-bit differences).
+    System a = lattice(0.3, 1, 5, 8, true);
+    for (int k = 0; k < 50; ++k) a.step();
+    System b = a;
+    const std::uint64_t f0 = a.state_fingerprint();
+    CHECK(b.state_fingerprint() == f0);
+    const std::size_t n = a.p.size();
+    for (auto* arr : {&b.p.x, &b.p.vx, &b.p.wz, &b.p.fy, &b.p.tz, &b.p.radius}) {
+      for (std::size_t i : {std::size_t{0}, n / 2, n - 1}) {
+        const double v = (*arr)[i];
+        (*arr)[i] = std::nextafter(v, v >= 0 ? HUGE_VAL : -HUGE_VAL);
+        CHECK(b.state_fingerprint() != f0);
+        (*arr)[i] = v;
+      }
+    }
+    CHECK(b.state_fingerprint() == f0);
+    // Two grains' states swapped: the same multiset of values, another state.
+    std::swap(b.p.vx[1], b.p.vx[2]);
+    CHECK(b.state_fingerprint() != f0);
+    std::swap(b.p.vx[1], b.p.vx[2]);
+    b.time = std::nextafter(b.time, HUGE_VAL);
+    CHECK(b.state_fingerprint() != f0);
   }
 
   TEST_CASE("fused steps: run(k) gives bitwise the trajectory of k calls of step(), and the same blow-up messages") {

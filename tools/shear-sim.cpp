@@ -153,7 +153,10 @@ int drive(Scene& cell, const DriveOptions& opt) {
                     tm * pct, (ts - tn - tp - tw - ti - tm) * pct);
       std::cerr << b;
     }
-    std::cerr << "\n";
+    // The fingerprint of the final state (System::state_fingerprint: equal = the same bits).
+    char fp[40];
+    std::snprintf(fp, sizeof fp, "; state %016llx", static_cast<unsigned long long>(cell.system().state_fingerprint()));
+    std::cerr << fp << "\n";
   };
   bool done = false;
   try {

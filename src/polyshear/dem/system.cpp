@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #if defined(__SSE2__)
 #include <immintrin.h>
 #endif
@@ -947,6 +948,23 @@ Particles System::particles() const {
   for (std::size_t a = 0; a < src.size(); ++a)
     for (std::size_t s = 0; s < id_.size(); ++s) (*dst[a])[static_cast<std::size_t>(id_[s])] = (*src[a])[s];
   return q;
+}
+
+std::uint64_t System::state_fingerprint() const {
+  // Every 64-bit word through the splitmix64 finaliser, folded with a rotate and a multiply (the
+  // order of the words matters); fast enough for 1e6 grains (~20 ms).
+  auto mix = [](std::uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  std::uint64_t h = 0x243f6a8885a308d3ULL;
+  auto add = [&](double v) { h = std::rotl(h ^ mix(std::bit_cast<std::uint64_t>(v)), 29) * 0x9e3779b97f4a7c15ULL; };
+  const Particles q = particles();
+  for (const auto* a : q.arrays())
+    for (double v : *a) add(v);
+  add(time), add(dissipated);
+  return mix(h);
 }
 
 bool System::refresh_wall_candidates() {
