@@ -70,6 +70,14 @@ long long total_steps(const std::string& err) {
   return std::stoll(err.substr(k + 8));
 }
 
+// The state fingerprint at the end of the summary line ("; state H", 16 hex digits; "" if none).
+std::string state_of(const std::string& err) {
+  const auto k = err.find("; state ");
+  if (k == std::string::npos) return "";
+  const std::string h = err.substr(k + 8, 16);
+  return h.find_first_not_of("0123456789abcdef") == std::string::npos ? h : "";
+}
+
 struct Setup {
   test::TempDir dir;
   std::string diam, base;
@@ -120,7 +128,11 @@ TEST_SUITE("cli/shear-sim") {
       REQUIRE(r.status == 0);
       CHECK(data_lines(r.out) == data_lines(a.out));
       CHECK(series_of(s.dir.file("c.out")) == series_of(s.dir.file("a/run.out")));
+      // and the resumed run ends in the same bits (the summary's state fingerprint)
+      CHECK(state_of(r.err) == state_of(a.err));
     }
+    CHECK(state_of(a.err).size() == 16);
+    CHECK(state_of(a.err) == state_of(b.err));
   }
 
   TEST_CASE("test 7: a real SIGTERM writes a checkpoint, exits 143, and the resumed run matches") {
