@@ -34,8 +34,9 @@ for r in $(seq 1 "$ROUNDS"); do
       for arg in "$@"; do
         b=${arg%%@*} w=$WORK
         [ "$b" = "$arg" ] || w=${arg#*@}
-        "$b" --resume "$w/$WORKLOAD$n.ckpt" --any-version --threads "$t" --quiet --tsv >"$tmp/o.tsv" 2>"$tmp/o.err"
-        l=$(grep 'shear:' "$tmp/o.err")
+        "$b" --resume "$w/$WORKLOAD$n.ckpt" --any-version --threads "$t" --quiet --tsv >"$tmp/o.tsv" 2>"$tmp/o.err" || true
+        l=$(grep 'shear:' "$tmp/o.err") || {
+          echo "ab: $b on $w/$WORKLOAD$n.ckpt ($t threads) failed:" >&2; tail -3 "$tmp/o.err" >&2; exit 1; }
         ns=$(sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/' <<<"$l")
         rb=$(sed -E 's/.* ([0-9]+) rebuilds, .*/\1/' <<<"$l")
         sp=$(sed -E 's/.*split %: neighbour ([0-9.-]+) pairs ([0-9.-]+) walls ([0-9.-]+) integrate ([0-9.-]+).*/\1 \2 \3 \4/' <<<"$l")

@@ -187,8 +187,13 @@ for wl in $WORKLOADS; do
       for r in $(seq 1 "$REPS"); do
         out="$WORK/$tag.t$t.r$r"
         { time $TIME -f "RSS %M" "$BIN/shear-sim" --resume "$WORK/$tag.ckpt" $ANYV --threads "$t" --quiet --tsv \
-          >"$out.tsv" 2>"$out.err"; } 2>>"$out.err"
-        l=$(grep 'shear:' "$out.err"); lines+=("$l")
+          >"$out.tsv" 2>"$out.err"; } 2>>"$out.err" || true
+        l=$(grep 'shear:' "$out.err") || {
+          echo "run-bench: $tag ($t threads): shear-sim failed, $out.err:" >&2
+          grep -v '^RSS \|^CPU \|^Command exited' "$out.err" | tail -3 >&2
+          echo "run-bench: (a packing of an older build: remove $WORK/$tag.ckpt and run again to prepare it anew)" >&2
+          exit 1; }
+        lines+=("$l")
         st=$(sed -E 's/.*shear: ([0-9]+) steps.*/\1/' <<<"$l")
         if [ -z "$c0" ]; then  # CPU time of the setup: the same run stopped after its first step
           total=$(sed -E 's/.*done: ([0-9]+) steps.*/\1/' <<<"$l")

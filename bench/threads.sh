@@ -42,7 +42,9 @@ trap 'rm -rf "$tmp"' EXIT
 run() {  # N threads [cpu [tag]] -> wall ns per particle-step; the TSV in $tmp/o<threads><tag>.tsv
   local pin=()
   [ -n "${3:-}" ] && pin=(taskset -c "$3")
-  "${pin[@]}" "$SIM" --resume "$WORK/poly-le$1.ckpt" --any-version --threads "$2" --quiet --tsv >"$tmp/o$2${4:-}.tsv" 2>"$tmp/o${4:-}.err"
+  "${pin[@]}" "$SIM" --resume "$WORK/poly-le$1.ckpt" --any-version --threads "$2" --quiet --tsv >"$tmp/o$2${4:-}.tsv" 2>"$tmp/o${4:-}.err" || true
+  grep -q 'shear:' "$tmp/o${4:-}.err" || {
+    echo "threads: $SIM on $WORK/poly-le$1.ckpt ($2 threads) failed:" >&2; tail -3 "$tmp/o${4:-}.err" >&2; exit 1; }
   { grep -o '; state [0-9a-f]*' "$tmp/o${4:-}.err" || true; } >"$tmp/st$2${4:-}"
   grep 'shear:' "$tmp/o${4:-}.err" | sed -E 's/.* ([0-9.]+) ns\/particle-step.*/\1/'
 }
