@@ -256,7 +256,7 @@ int main(int argc, char** argv) {
                "move the top plate at exactly rate H(t) instead of adapting its speed so that the bulk "
                "shear rate equals --rate (docs/shear-sim.md, slip compensation)");
   app.add_flag("--tsv", tsv, "write the scalar series as TSV to stdout, one row per output time");
-  app.add_flag("--quiet", quiet, "no progress lines on stderr (the final summary line stays)");
+  app.add_flag("--quiet", quiet, "no progress lines on stderr (the final summary line stays: steps, particle-steps/s, rebuilds, the time split and, last, \"state H\", a fingerprint of the final state: equal H = the same bits)");
   app.add_option("--threads", threads, "threads, [1, 1024] (results do not depend on it; the time step uses at most 2)")->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "checkpoint file (default with -o: OUTPUT.ckpt), written atomically, also at the end");
   app.add_option("--checkpoint-every", checkpoint_every, "seconds of wall time between checkpoints, (0, 1e9]")
