@@ -120,12 +120,14 @@ do for [fmt in "png pdf"] {
     eval inset(1, 1, 0.5, 0.54, 0.48, 0.44)
     eval insetstyle
     set logscale x; set format x "10^{%L}"
-    set xlabel "|{/Symbol f}_c - {/Symbol f}_s|"; set ylabel "T_g / (shear rate · d_{aw})^2"
-    set ylabel ""
+    # (the x label inside the inset, bottom left, where the law leaves no points: below the
+    # inset it fell on the main panel's points)
+    set xlabel ""; set ylabel ""
+    set label 3 "|{/Symbol f}_c - {/Symbol f}_s|" at graph 0.04, graph 0.1 left font ",9" front
     set label 2 (nu_T == nu_T ? sprintf("{/Symbol \265} |{/Symbol f}_c - {/Symbol f}_s|^{-%.2f ± %.2f}", nu_T, nu_T_err) : "power law not fitted") at graph 0.96, graph 0.86 right font ",8" front
     plot for [g=1:ng] runs u (sel(g) ? column("dphi") : NaN):(sel(g) ? column("theta") : NaN):"theta_err" w yerrorbars pt PT[g] ps 0.7 lc rgb COL[g] notitle, \
          T_g u 1:2 w l lw 1.5 dt 2 lc rgb "black" notitle
-    unset label 2
+    unset label 2; unset label 3
     unset logscale x; unset logscale y; set format x "%g"; set format y "%g"
     eval mainstyle
   }
