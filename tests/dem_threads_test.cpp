@@ -126,6 +126,14 @@ TEST_SUITE("unit/dem") {
     std::swap(b.p.vx[1], b.p.vx[2]);
     b.time = std::nextafter(b.time, HUGE_VAL);
     CHECK(b.state_fingerprint() != f0);
+    // The storage slots do not enter it: the same grains in grain-index order, unsorted.
+    std::size_t moved = 0;  // (the lattice's storage is sorted: grains away from their index)
+    for (std::size_t s = 0; s < n; ++s) moved += a.id(s) != static_cast<int>(s) ? 1 : 0;
+    REQUIRE(moved > n / 2);
+    System c;
+    c.p = a.particles();
+    c.time = a.time, c.dissipated = a.dissipated;
+    CHECK(c.state_fingerprint() == f0);
   }
 
   TEST_CASE("fused steps: run(k) gives bitwise the trajectory of k calls of step(), and the same blow-up messages") {

@@ -951,19 +951,28 @@ Particles System::particles() const {
 }
 
 std::uint64_t System::state_fingerprint() const {
-  // Every 64-bit word through the splitmix64 finaliser, folded with a rotate and a multiply (the
-  // order of the words matters); fast enough for 1e6 grains (~20 ms).
+  // Per grain, a chain over its grain index and every per-grain value (each step a bijection of
+  // the chain, so a change of any one value changes it: splitmix64's finaliser, xor, rotate and an
+  // odd multiplier); the grains' chains summed (mod 2^64), so that the storage slots are read in
+  // order, without a copy into grain order (a copy faulted in ~8 us per fresh page: 316 ms at 1e6
+  // grains; this takes 33 ms there); then the grain count, the time and the dissipated energy.
   auto mix = [](std::uint64_t z) {
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return z ^ (z >> 31);
   };
-  std::uint64_t h = 0x243f6a8885a308d3ULL;
-  auto add = [&](double v) { h = std::rotl(h ^ mix(std::bit_cast<std::uint64_t>(v)), 29) * 0x9e3779b97f4a7c15ULL; };
-  const Particles q = particles();
-  for (const auto* a : q.arrays())
-    for (double v : *a) add(v);
-  add(time), add(dissipated);
+  auto step = [&](std::uint64_t h, double v) {
+    return std::rotl(h ^ mix(std::bit_cast<std::uint64_t>(v)), 29) * 0x9e3779b97f4a7c15ULL;
+  };
+  const auto arrays = p.arrays();
+  std::uint64_t sum = 0;
+  for (std::size_t s = 0; s < p.size(); ++s) {
+    std::uint64_t h = mix(0x243f6a8885a308d3ULL + static_cast<std::uint64_t>(id(s)));
+    for (const auto* a : arrays) h = step(h, (*a)[s]);
+    sum += mix(h);
+  }
+  std::uint64_t h = mix(sum ^ static_cast<std::uint64_t>(p.size()));
+  h = step(step(h, time), dissipated);
   return mix(h);
 }
 

@@ -202,11 +202,12 @@ class System {
   int id(std::size_t s) const { return id_.empty() ? static_cast<int>(s) : id_[s]; }
   /// The grains in grain-index order (p with the storage sorting undone; a copy).
   Particles particles() const;
-  /// A 64-bit fingerprint of the state: every per-grain array in grain-index order (positions,
-  /// velocities, forces, ..., bit for bit), the time and the dissipated energy. Equal states give
-  /// equal fingerprints, and a change of one bit anywhere changes it (with probability 1 - 2^-64):
-  /// the benchmarks compare runs by it (bench/ab.sh, bench/threads.sh), since their printed series
-  /// (~10 significant digits) do not show a last-bit difference within their windows.
+  /// A 64-bit fingerprint of the state: every per-grain value (positions, velocities, forces, ...,
+  /// bit for bit) with its grain index, the time and the dissipated energy; it does not depend on
+  /// the storage slots. Equal states give equal fingerprints; a change of any one value always
+  /// changes it, several changes leave it equal with a chance of ~2^-64. The benchmarks compare
+  /// runs by it (bench/ab.sh, bench/threads.sh), since their printed series (~10 significant
+  /// digits) do not show a last-bit difference within their windows.
   std::uint64_t state_fingerprint() const;
 
  private:
