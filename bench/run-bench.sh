@@ -160,6 +160,16 @@ for wl in $WORKLOADS; do
     [ "$LAMMPS" = 1 ] && [ "$wl" != poly-mu0 ] && [ -z "${LMP_CPU[$base$n]:-}" ] && run_lammps "$base" "$n"
     tag=$wl$n
     steps=$(awk -v p="$PS" -v n="$n" 'BEGIN {s = int(p / n); if (s < 100) s = 100; print s}')
+    # A packing of an older build whose checkpoint layout this one refuses: set aside (.old) and
+    # prepared again (PREP=1), or skipped (PREP=0). (--stop-after-steps 1 only reads it.)
+    probe=""
+    [ -s "$WORK/$tag.ckpt" ] &&
+      probe=$("$BIN/shear-sim" --resume "$WORK/$tag.ckpt" $ANYV --quiet --stop-after-steps 1 2>&1 >/dev/null || true)
+    if grep -q 'checkpoint of layout' <<<"$probe"; then
+      if [ "$PREP" != 1 ]; then echo "run-bench: $tag: the packing is of another checkpoint layout (PREP=0), skipped" >&2; continue; fi
+      echo "run-bench: $tag: the packing is of another checkpoint layout: kept as $tag.ckpt.old, prepared again" >&2
+      mv "$WORK/$tag.ckpt" "$WORK/$tag.ckpt.old"
+    fi
     if [ ! -s "$WORK/$tag.ckpt" ]; then
       if [ "$PREP" != 1 ]; then echo "run-bench: $tag: no packing (PREP=0), skipped" >&2; continue; fi
       "$BIN/gsd-gen" $gen -n "$n" --seed 1 -o "$WORK/$tag.d.tsv"
@@ -191,7 +201,6 @@ for wl in $WORKLOADS; do
         l=$(grep 'shear:' "$out.err") || {
           echo "run-bench: $tag ($t threads): shear-sim failed, $out.err:" >&2
           grep -v '^RSS \|^CPU \|^Command exited' "$out.err" | tail -3 >&2
-          echo "run-bench: (a packing of an older build: remove $WORK/$tag.ckpt and run again to prepare it anew)" >&2
           exit 1; }
         lines+=("$l")
         st=$(sed -E 's/.*shear: ([0-9]+) steps.*/\1/' <<<"$l")
