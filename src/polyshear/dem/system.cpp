@@ -573,77 +573,81 @@ bool System::partial_rebuild() {
   const double* const YR = y_ref_.data();
   const double* const ZR = z_ref_.data();
   const double* const R = p.radius.data();
-  // Over every reference: the chunks of kSearchChunk slots in nt equal ranges on the step's team,
-  // each with its own vector (sorted and merged below: the same list for any split). A chunk is
+  // Over every reference: the chunks of kSearchChunk slots, each thread over those of the blocks
+  // it owns in the step (owned_ranges), each with its own vector (sorted and merged below: the
+  // same list for any split). A chunk is
   // skipped when the bounding box of its references (search_box_, with its largest radius) lies
   // beyond every per-grain test along an axis (axis_gap: a lower bound of the tests below, so the
   // same pairs are found; twelfth session: the search over every reference was half of a
   // partial rebuild, 0.9 ms per call at 20000 grains).
   std::vector<std::vector<std::pair<int, int>>>& found = pr_found_;
   found.resize(static_cast<std::size_t>(nt));
-  auto search = [&](std::size_t t) {
-  std::vector<std::pair<int, int>>& got = found[t];
-  got.clear();
   const std::size_t nc = (n + kSearchChunk - 1) / kSearchChunk;
   const double* const SB = search_box_.data();
   const bool le = box.lees_edwards, pz = box.periodic_z;
-  // (the chunks of the blocks this thread owns; the block bounds are whole chunks)
-  for (std::size_t r = t; r < own.size(); r += found.size())
-  for (std::size_t ch = own[r].first / kSearchChunk; ch < std::min(nc, (own[r].second + kSearchChunk - 1) / kSearchChunk); ++ch) {
-  const double* const B = SB + 7 * ch;
-  // The z intervals in which a fast grain's reference can pass the z test below (axis_gap <
-  // reach, with the largest reach of any fast grain, widened against round-off), merged.
-  const double rz = (rf_max + skin + travel + B[6]) * (1 + 1e-9) + 1e-12 * lz;
-  double iv[5][2];
-  int ni = 0;
-  for (int im = pz ? -2 : 0; im <= (pz ? 2 : 0); ++im) {  // (the images of axis_gap)
-    const double a = B[4] + im * lz - rz, b = B[5] + im * lz + rz;
-    if (ni > 0 && a <= iv[ni - 1][1]) iv[ni - 1][1] = std::max(iv[ni - 1][1], b);
-    else iv[ni][0] = a, iv[ni][1] = b, ++ni;
-  }
-  for (int q = 0; q < ni; ++q) {
-  const auto zlo = std::lower_bound(fz.begin(), fz.end(), std::make_pair(iv[q][0], INT_MIN));
-  const auto zhi = std::upper_bound(fz.begin(), fz.end(), std::make_pair(iv[q][1], INT_MAX));
-  for (auto it = zlo; it < zhi; ++it) {
-    const int f = it->second;
-    const auto i = static_cast<std::size_t>(f);
-    const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
-    const double reach = ci + B[6];
-    // (x as the test below: not with Lees-Edwards images, whose x shift depends on the pair)
-    if ((!le && axis_gap(xi, B[0], B[1], lx, true) >= reach) || axis_gap(yi, B[2], B[3], ly, true) >= reach ||
-        axis_gap(zi, B[4], B[5], lz, pz) >= reach)
-      continue;
-    // A cheap reject of the chunk's references first (element-wise, vectorised), then the exact
-    // minimum image for those left. (Conservative: the Lees-Edwards x image is shifted, so x is
-    // left out there; z references may lie up to a skin outside [0, lz), where lz - az < 0 gives
-    // the image's distance squared. Each term is the minimum image's distance along its axis up
-    // to round-off, which the tolerance covers, so only pairs the exact test would drop are
-    // skipped. The squared sum, not each axis alone, and the reject apart from the exact test,
-    // whose floor() divisions were most of a partial rebuild's search at 1e5 grains: nineteenth
-    // session.)
+  const double lzp = pz ? lz : HUGE_VAL;  // (the cheap reject's z period: none when not periodic)
+  // The new pairs of the fast grains with the references of chunk ch, into got.
+  auto search_chunk = [&](std::size_t ch, std::vector<std::pair<int, int>>& got) {
+    const double* const B = SB + 7 * ch;
+    // The z intervals in which a fast grain's reference can pass the z test below (axis_gap <
+    // reach, with the largest reach of any fast grain, widened against round-off), merged.
+    const double rz = (rf_max + skin + travel + B[6]) * (1 + 1e-9) + 1e-12 * lz;
+    double iv[5][2];
+    int ni = 0;
+    for (int im = pz ? -2 : 0; im <= (pz ? 2 : 0); ++im) {  // (the images of axis_gap)
+      const double lo = B[4] + im * lz - rz, hi = B[5] + im * lz + rz;
+      if (ni > 0 && lo <= iv[ni - 1][1]) iv[ni - 1][1] = std::max(iv[ni - 1][1], hi);
+      else iv[ni][0] = lo, iv[ni][1] = hi, ++ni;
+    }
     const std::size_t j0 = ch * kSearchChunk, nj = std::min(n, j0 + kSearchChunk) - j0;
-    alignas(64) unsigned char keep[kSearchChunk];
-    const double lzp = pz ? lz : HUGE_VAL;
+    for (int q = 0; q < ni; ++q) {
+      const auto zlo = std::lower_bound(fz.begin(), fz.end(), std::make_pair(iv[q][0], INT_MIN));
+      const auto zhi = std::upper_bound(fz.begin(), fz.end(), std::make_pair(iv[q][1], INT_MAX));
+      for (auto it = zlo; it < zhi; ++it) {
+        const int f = it->second;
+        const auto i = static_cast<std::size_t>(f);
+        const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
+        const double reach = ci + B[6];
+        // (x as the test below: not with Lees-Edwards images, whose x shift depends on the pair)
+        if ((!le && axis_gap(xi, B[0], B[1], lx, true) >= reach) || axis_gap(yi, B[2], B[3], ly, true) >= reach ||
+            axis_gap(zi, B[4], B[5], lz, pz) >= reach)
+          continue;
+        // A cheap reject of the chunk's references first (element-wise, vectorised), then the
+        // exact minimum image for those left. (Conservative: the Lees-Edwards x image is
+        // shifted, so x is left out there; z references may lie up to a skin outside [0, lz),
+        // where lz - az < 0 gives the image's distance squared. Each term is the minimum image's
+        // distance along its axis up to round-off, which the tolerance covers, so only pairs the
+        // exact test would drop are skipped. The squared sum, not each axis alone, and the reject
+        // apart from the exact test, whose floor() divisions were most of a partial rebuild's
+        // search at 1e5 grains: nineteenth session.)
+        alignas(64) unsigned char keep[kSearchChunk];
 #pragma omp simd
-    for (std::size_t q = 0; q < nj; ++q) {
-      const std::size_t j = j0 + q;
-      const double ax = std::abs(XR[j] - xi), ay = std::abs(YR[j] - yi), az = std::abs(ZR[j] - zi);
-      const double cut = ci + R[j];
-      const double sx = le ? 0.0 : std::min(ax, lx - ax), sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
-      keep[q] = sx * sx + sy * sy + sz * sz < cut * cut * (1 + 1e-9) ? 1 : 0;
+        for (std::size_t e = 0; e < nj; ++e) {
+          const std::size_t j = j0 + e;
+          const double ax = std::abs(XR[j] - xi), ay = std::abs(YR[j] - yi), az = std::abs(ZR[j] - zi);
+          const double cut = ci + R[j];
+          const double sx = le ? 0.0 : std::min(ax, lx - ax), sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
+          keep[e] = sx * sx + sy * sy + sz * sz < cut * cut * (1 + 1e-9) ? 1 : 0;
+        }
+        for (std::size_t e = 0; e < nj; ++e) {
+          const std::size_t j = j0 + e;
+          if (!keep[e] || j == i) continue;
+          double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
+          const double cut = ci + R[j];
+          built.minimum_image(dx, dy, dz);
+          if (dx * dx + dy * dy + dz * dz < cut * cut)
+            got.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
+        }
+      }
     }
-    for (std::size_t q = 0; q < nj; ++q) {
-      const std::size_t j = j0 + q;
-      if (!keep[q] || j == i) continue;
-      double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
-      const double cut = ci + R[j];
-      built.minimum_image(dx, dy, dz);
-      if (dx * dx + dy * dy + dz * dz < cut * cut)
-        got.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
-    }
-  }
-  }
-  }
+  };
+  // Each thread over the chunks of the blocks it owns (the block bounds are whole chunks).
+  auto search = [&](std::size_t t) {
+    std::vector<std::pair<int, int>>& got = found[t];
+    got.clear();
+    for (std::size_t r = t; r < own.size(); r += found.size())
+      for (std::size_t ch = own[r].first / kSearchChunk; ch < std::min(nc, (own[r].second + kSearchChunk - 1) / kSearchChunk); ++ch)
+        search_chunk(ch, got);
   };
   run_on(tm, search);
   for (const auto& v : found) add.insert(add.end(), v.begin(), v.end());
@@ -955,7 +959,7 @@ std::uint64_t System::state_fingerprint() const {
   // the chain, so a change of any one value changes it: splitmix64's finaliser, xor, rotate and an
   // odd multiplier); the grains' chains summed (mod 2^64), so that the storage slots are read in
   // order, without a copy into grain order (a copy faulted in ~8 us per fresh page: 316 ms at 1e6
-  // grains; this takes 33 ms there); then the grain count, the time and the dissipated energy.
+  // grains; this takes 33-35 ms there); then the grain count, the time and the dissipated energy.
   auto mix = [](std::uint64_t z) {
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
