@@ -494,26 +494,26 @@ bool System::partial_rebuild() {
     // candidates.
     alignas(64) double U2[kChunk];
     for (std::size_t r = t; r < own.size(); r += tops.size())
-    for (std::size_t b0 = own[r].first, b1 = own[r].second; b0 < b1; b0 += kChunk) {
-      const std::size_t nb = std::min(kChunk, b1 - b0);
+      for (std::size_t b0 = own[r].first, b1 = own[r].second; b0 < b1; b0 += kChunk) {
+        const std::size_t nb = std::min(kChunk, b1 - b0);
 #pragma omp simd
-      for (std::size_t q = 0; q < nb; ++q) {
-        const std::size_t i = b0 + q;
-        const double dx = near_image_select(X[i] - XR[i] - strain * ZR[i], lx, hx);
-        const double dy = near_image_select(Y[i] - YR[i], ly, hy);
-        const double dz = near_image_select(Z[i] - ZR[i], lzp, hz);
-        U2[q] = dx * dx + dy * dy + dz * dz;
+        for (std::size_t q = 0; q < nb; ++q) {
+          const std::size_t i = b0 + q;
+          const double dx = near_image_select(X[i] - XR[i] - strain * ZR[i], lx, hx);
+          const double dy = near_image_select(Y[i] - YR[i], ly, hy);
+          const double dz = near_image_select(Z[i] - ZR[i], lzp, hz);
+          U2[q] = dx * dx + dy * dy + dz * dz;
+        }
+        for (std::size_t q = 0; q < nb; ++q) {
+          const double u2 = U2[q];
+          // (a later slot with the same value ranks after the kept ones: skipped, as before; so
+          // is a NaN, which the old sorted insertion dropped too unless fewer than m grains came
+          // after it)
+          if (std::isnan(u2) || (full && !(u2 > least))) continue;
+          top.emplace_back(u2, static_cast<int>(b0 + q));
+          if (top.size() == 2 * m) cut_back();
+        }
       }
-      for (std::size_t q = 0; q < nb; ++q) {
-        const double u2 = U2[q];
-        // (a later slot with the same value ranks after the kept ones: skipped, as before; so is
-        // a NaN, which the old sorted insertion dropped too unless fewer than m grains came after
-        // it)
-        if (std::isnan(u2) || (full && !(u2 > least))) continue;
-        top.emplace_back(u2, static_cast<int>(b0 + q));
-        if (top.size() == 2 * m) cut_back();
-      }
-    }
     if (top.size() > m) cut_back();
     std::sort(top.begin(), top.end(), before);
   });
