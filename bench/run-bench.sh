@@ -23,18 +23,23 @@
 #   THREADS    thread counts                                                 ["1 2"]
 #   REPS       repeats per configuration (median reported)                   [3]
 #   PS         particle-steps per timed run (steps = PS / N)                 [2e7]
+#   STEPS      if set: steps per timed run at every N instead of PS / N (the dense size scan
+#              below: the same window, hence about the same number of rebuilds, at every N) [""]
 #   LAMMPS     1: also run LAMMPS (installs the Debian package when missing, needs root) [1]
 #   PREP       1: compact missing packings (minutes per packing: about 2 CPU minutes for 5000
 #              poly grains, 4x that for 20000); 0: skip rows without one     [1]
 #   LE_COMPRESS, LE_SHEAR  poly-le/mono-le preparation: compression steps [20000] and shear
 #              steps before the checkpoint [50000 poly, 20000 mono]
+#   PREP_THREADS  threads of the preparations (the packing does not depend on it)       [2]
 #   LE_STAGES  poly-le/mono-le preparation: shear-sim --compress-stages (0: one linear ramp, the
 #              packings of the tables before the seventh session; N: the LAMMPS anchor's staged,
 #              quasi-static compression in N steps of solid fraction with holds) [0]. The dense
 #              size scan needs it: the linear ramp in 20000 steps ends at phi 0.658 with
 #              sigma_zz ~ 190 kPa (10x the sheared state) and at 1e5 grains its largest overlap
 #              reaches 0.5 of the smaller radius (docs/performance.md, seventh session); e.g.
-#              LE_COMPRESS=30000 LE_STAGES=6 LE_SHEAR=1000 NS="5000 20000 100000" in its own WORKDIR
+#              the dense size scan of docs/performance.md (twenty-first session), in its own WORKDIR:
+#              WORKLOADS=poly-le LAMMPS=0 LE_COMPRESS=30000 LE_STAGES=6 LE_SHEAR=5000 STEPS=1000
+#              NS="1000 5000 20000 100000 400000 1000000" (1e6: ~0.5 h of preparation on two threads)
 #   SCAN       particle numbers of the size scan (compaction phase, see below) [""]
 #   AUTOGROUP_NICE  if set, written to /proc/self/autogroup first (Linux with
 #              sched_autogroup_enabled: nice values count only inside one session's autogroup,
@@ -79,6 +84,8 @@ WORKLOADS=${WORKLOADS:-"poly-le mono-le poly mono poly-mu0"}
 THREADS=${THREADS:-"1 2"}
 REPS=${REPS:-3}
 PS=${PS:-2e7}
+STEPS=${STEPS:-""}
+PREP_THREADS=${PREP_THREADS:-2}
 LAMMPS=${LAMMPS:-1}
 PREP=${PREP:-1}
 SCAN=${SCAN:-""}
@@ -160,6 +167,7 @@ for wl in $WORKLOADS; do
     [ "$LAMMPS" = 1 ] && [ "$wl" != poly-mu0 ] && [ -z "${LMP_CPU[$base$n]:-}" ] && run_lammps "$base" "$n"
     tag=$wl$n
     steps=$(awk -v p="$PS" -v n="$n" 'BEGIN {s = int(p / n); if (s < 100) s = 100; print s}')
+    [ -n "$STEPS" ] && steps=$STEPS
     # A packing of an older build whose checkpoint layout this one refuses: set aside (.old) and
     # prepared again (PREP=1), or skipped (PREP=0). (--stop-after-steps 1 only reads it.)
     probe=""
@@ -178,7 +186,7 @@ for wl in $WORKLOADS; do
         # stopped (--stop-after-steps writes the checkpoint); the timed runs do the last $steps.
         "$BIN/shear-sim" --scene le --diameters "$WORK/$tag.d.tsv" --density 2500 --kn 5e5 --en 0.5 --mu "$mu" \
           --dt-frac 0.069 --phi "$lephi" --rate "$rate" --compress-steps "$lecomp" $lestages --steps $((leshear + steps)) \
-          --seed 1 --quiet --checkpoint "$WORK/$tag.ckpt" --stop-after-steps $((lecomp + leshear)) \
+          --seed 1 --quiet --checkpoint "$WORK/$tag.ckpt" --stop-after-steps $((lecomp + leshear)) --threads "$PREP_THREADS" \
           2>"$WORK/$tag.prep.err" >/dev/null || true
         [ -s "$WORK/$tag.ckpt" ] || { echo "run-bench: $tag: preparation failed (see $WORK/$tag.prep.err)" >&2; continue; }
       else
@@ -188,7 +196,7 @@ for wl in $WORKLOADS; do
       box=$(awk -v n="$n" -v d="$dmax" 'BEGIN {f = n > 5000 ? sqrt(n / 5000) : 1; printf "%.6g", 5 * d * f}')
       "$BIN/shear-sim" --diameters "$WORK/$tag.d.tsv" --density 2500 --kn 5e5 --en 0.5 --mu "$mu" \
         --dt-frac 0.069 --pressure 1000 --rate "$rate" --steps "$steps" --seed 1 --quiet --lx "$box" --ly "$box" \
-        --save-compacted "$WORK/$tag.ckpt" 2>"$WORK/$tag.prep.err" >/dev/null
+        --save-compacted "$WORK/$tag.ckpt" --threads "$PREP_THREADS" 2>"$WORK/$tag.prep.err" >/dev/null
       fi
     fi
     c0=""

@@ -427,4 +427,20 @@ TEST_SUITE("unit/dem") {
       }
     }
   }
+
+  TEST_CASE("far prefetch: the pair loop's requests for far j change no bit (1 and 2 threads)") {
+    // The requests run from System::far_prefetch_min_grains grains on (2e5 by default), for the
+    // pairs kFarPrefetchPairs ahead within a block; here on 800 touching grains (>1000 contacts,
+    // more than 256 pairs per block, sorted: pairs up to hundreds of slots apart, cross pairs).
+    for (int threads : {1, 2}) {
+      CAPTURE(threads);
+      System a = packed_at_rest(threads, 9), b = packed_at_rest(threads, 9);
+      REQUIRE(a.far_prefetch_min_grains > a.p.size());
+      b.far_prefetch_min_grains = 0;
+      a.run(300), b.run(300);
+      REQUIRE(a.contacts().size() > 1000);
+      CHECK(a.step_count == b.step_count);
+      CHECK(a.state_fingerprint() == b.state_fingerprint());
+    }
+  }
 }

@@ -1319,6 +1319,8 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra, bool 
   // grain's sums therefore in the same order as one pass over the list: the same bits.
   Cand* const CA = cand_[b].data();
   const bool prefetch_j = p.size() >= kPrefetchMinGrains;
+  const bool prefetch_far = p.size() >= far_prefetch_min_grains;
+  const int block_end = PS[b1];  // (the requests stay within this block's pairs)
   const double reach_tol = 1 + 1e-9, sup_tol = 1 + 1e-6;
   const bool sup = reach_extra < HUGE_VAL;
   // One chunk of rows; kCross: the chunk has cross pairs (xchunk_).
@@ -1340,6 +1342,21 @@ void System::pair_block(const Law& law, std::size_t b, double reach_extra, bool 
       const int* const PJD = kCross && GH ? PJR : PJ;
       for (int s0 = PS[c0], k_end = PS[c1]; s0 < k_end; s0 += static_cast<int>(kSlice)) {
         const int s1 = std::min(s0 + static_cast<int>(kSlice), k_end);
+#if defined(__SSE2__)
+        // (very large systems: every line of a far j that the pairs kFarPrefetchPairs ahead will
+        // touch, requested now; a cross pair's sums go to XA instead of j's, whose lines belong
+        // to another thread's block: not requested)
+        if (prefetch_far)
+          for (int kk = s0 + kFarPrefetchPairs, e = std::min(s1 + kFarPrefetchPairs, block_end); kk < e; ++kk) {
+            const int j = PJ[kk];
+            if (j - PI[kk] < kFarPrefetchReach) continue;
+            const int jr = PJD[kk];
+            _mm_prefetch(reinterpret_cast<const char*>(PK + jr), _MM_HINT_T0);
+            _mm_prefetch(reinterpret_cast<const char*>(PV + jr), _MM_HINT_T0);
+            if (static_cast<std::size_t>(j) >= cd0 && static_cast<std::size_t>(j) < cd1) continue;
+            for (const double* a : {FX, FY, FZ, TX, TY, TZ}) _mm_prefetch(reinterpret_cast<const char*>(a + j), _MM_HINT_T0);
+          }
+#endif
         int KF[kSlice];
         // The squared distance of the packed records of pair kk (minimum image), with kz the
         // image of j in z (Lees-Edwards only: +-1 for a pair through z = 0 / lz, whose x is

@@ -122,6 +122,18 @@ class System {
   /// ~16 MB of L3 one core sees, 0.979 of the time without; at 5000 1.008, at 20000 1.004 on
   /// one thread and 0.995 on two. The bits do not depend on it.
   static constexpr std::size_t kPrefetchMinGrains = 50000;
+  /// From far_prefetch_min_grains grains on, the pair loop also requests, kFarPrefetchPairs
+  /// pairs ahead, every line that the pair will read or add to of a j at least
+  /// kFarPrefetchReach slots after its row: j's packed and velocity records and its six force
+  /// and torque sums (software prefetch). A tuning for this machine (docs/performance.md,
+  /// twenty-first session): where the step's memory is many times the L3 (4e5 grains, ~300 MB),
+  /// those lines come from memory, and the requests take 0.88-0.90 of the time; at 1e5 grains
+  /// (whose lines the L3 still holds) 1.00-1.02, at 20000 1.19-1.23, at 5000 1.11. The bits do not
+  /// depend on it. (A member so that the tests can run the requests on small systems.)
+  static constexpr std::size_t kFarPrefetchMinGrains = 200000;
+  static constexpr int kFarPrefetchPairs = 256;
+  static constexpr int kFarPrefetchReach = 16;
+  std::size_t far_prefetch_min_grains = kFarPrefetchMinGrains;
   /// Partial Verlet-list rebuilds (issue 4, docs/performance.md, eighth session): when the list
   /// check fails (gap_bound(u_1, u_2) >= skin, u the displacements since each grain's list
   /// reference, relative to the affine flow of Box::le_strain), but the (k+1)-th and (k+2)-th
