@@ -127,9 +127,10 @@ class System {
   /// kFarPrefetchReach slots after its row: j's packed and velocity records and its six force
   /// and torque sums (software prefetch). A tuning for this machine (docs/performance.md,
   /// twenty-first session): where the step's memory is many times the L3 (4e5 grains, ~300 MB),
-  /// those lines come from memory, and the requests take 0.88-0.90 of the time; at 1e5 grains
-  /// (whose lines the L3 still holds) 1.00-1.02, at 20000 1.19-1.23, at 5000 1.11. The bits do not
-  /// depend on it. (A member so that the tests can run the requests on small systems.)
+  /// those lines come from memory, and the requests take 0.85 of the time on one thread and
+  /// 0.88 on two (0.89 and 0.97 at 2e5); at 1e5 grains (whose lines the L3 still holds)
+  /// 1.00-1.02, at 20000 1.19-1.23, at 5000 1.11. The bits do not depend on it. (A member so that
+  /// the tests can run the requests on small systems.)
   static constexpr std::size_t kFarPrefetchMinGrains = 200000;
   static constexpr int kFarPrefetchPairs = 256;
   static constexpr int kFarPrefetchReach = 16;
