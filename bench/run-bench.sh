@@ -23,8 +23,9 @@
 #   THREADS    thread counts                                                 ["1 2"]
 #   REPS       repeats per configuration (median reported)                   [3]
 #   PS         particle-steps per timed run (steps = PS / N)                 [2e7]
-#   STEPS      if set: steps per timed run at every N instead of PS / N (the dense size scan
-#              below: the same window, hence about the same number of rebuilds, at every N) [""]
+#   STEPS      if set: the timed window in steps at every N instead of PS / N, written into the
+#              packings it prepares (a cached packing keeps its own); the dense size scan below:
+#              the same window, hence about the same number of rebuilds, at every N [""]
 #   LAMMPS     1: also run LAMMPS (installs the Debian package when missing, needs root) [1]
 #   PREP       1: compact missing packings (minutes per packing: about 2 CPU minutes for 5000
 #              poly grains, 4x that for 20000); 0: skip rows without one     [1]
