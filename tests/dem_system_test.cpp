@@ -666,6 +666,40 @@ TEST_SUITE("unit/dem") {
     }
   }
 
+  TEST_CASE("partial rebuilds: the search in a Lees-Edwards box many reaches wide (buckets in y, x through the image offset)") {
+    // 2000 grains at phi 0.1: the box is ~12 reaches wide, so that a chunk's search visits only
+    // the fast grains' buckets of reference y near its box, and with the image of a pair in z
+    // known from the chunk's z interval, tests x with f's x shifted by that image's offset
+    // (partial_rebuild). Every seventh grain is fast and crosses the Lees-Edwards boundary in
+    // both directions while the offset sweeps the box (~1.3 lx in 1500 steps); right after every
+    // partial rebuild every pair within reach of the list's bound must be listed. (Checked: with
+    // the offset's sign turned, or x tested with f's own x, pairs across the boundary are
+    // missed; so are pairs when a chunk visits only the bucket of its box's centre.)
+    System s = gas(2000, 0.001, 0.002, 0.1, 0.5, 0.5, 53);
+    const double rate = 600;
+    s.box.lees_edwards = true;
+    s.box.le_velocity = rate * s.box.lz;
+    for (std::size_t i = 0; i < s.p.size(); ++i) s.p.vx[i] = rate * s.p.z[i], s.p.vy[i] = s.p.vz[i] = 0;
+    for (std::size_t i = 0; i < s.p.size(); i += 7) {
+      const double sx = i % 2 ? 1 : -1, sz = i % 3 ? 1 : -1;
+      s.p.vx[i] += 3 * sx, s.p.vy[i] = -2, s.p.vz[i] = 4 * sz;
+    }
+    s.partial_rebuild_max = 400;
+    s.initialise();
+    bool covered = true;
+    int checked = 0;
+    for (int k = 0; k < 1500 && covered; ++k) {
+      const auto part = s.partial_rebuilds;
+      s.step();
+      if (s.partial_rebuilds != part) covered = list_covers(s), ++checked;
+    }
+    MESSAGE(checked << " partial rebuilds checked, " << s.rebuilds << " full rebuilds, offset travelled "
+                    << s.box.le_velocity * s.time / s.box.lx << " lx");
+    CHECK(covered);
+    CHECK(checked > 20);
+    CHECK(s.box.le_velocity * s.time > s.box.lx);
+  }
+
   TEST_CASE("partial rebuilds: more than 32 fast grains at once give the bits of full rebuilds (Lees-Edwards)") {
     // sheared_gas with every fifth grain fast (60 grains, in directions that differ): a partial
     // rebuild must refresh about all of them at once. With a cap of 32 that is not possible and

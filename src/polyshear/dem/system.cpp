@@ -562,6 +562,27 @@ bool System::partial_rebuild() {
     rf_max = std::max(rf_max, p.radius[static_cast<std::size_t>(f)]);
   }
   std::sort(fz.begin(), fz.end());
+  // And by reference y: buckets of width cy (about the largest reach, rz below), each in the
+  // order of fz (by z, ties by slot), so that a chunk visits only the buckets its y test can pass
+  // as well (with the z order alone the visits grow as n k / lz, and k with n: the search was
+  // 2 ns per particle-step at 1e5 grains and grew faster than n; twenty-second session).
+  const double rz_max = (rf_max + skin + travel + r_max_) * (1 + 1e-9) + 1e-12 * std::max(ly, lz);
+  const std::size_t ny = static_cast<std::size_t>(std::clamp(std::floor(ly / std::max(rz_max, 1e-300)), 1.0, 4096.0));
+  const double cy = ly / static_cast<double>(ny);
+  auto y_bucket = [&](double y) {
+    return static_cast<std::size_t>(std::clamp(std::floor(y / cy), 0.0, static_cast<double>(ny - 1)));
+  };
+  std::vector<int>& ys = pr_ys_;
+  std::vector<std::pair<double, int>>& yfz = pr_yfz_;
+  ys.assign(ny + 1, 0);
+  for (const auto& e : fz) ++ys[y_bucket(y_ref_[static_cast<std::size_t>(e.second)]) + 1];
+  for (std::size_t c = 0; c < ny; ++c) ys[c + 1] += ys[c];
+  yfz.resize(fz.size());
+  {
+    std::vector<int>& at = pr_yat_;
+    at.assign(ys.begin(), ys.end() - 1);
+    for (const auto& e : fz) yfz[static_cast<std::size_t>(at[y_bucket(y_ref_[static_cast<std::size_t>(e.second)])]++)] = e;
+  }
   Box built = box;  // the images of the last full build
   if (built.lees_edwards) {
     built.le_offset = box.le_offset - strain * lz;
@@ -592,29 +613,56 @@ bool System::partial_rebuild() {
     // The z intervals in which a fast grain's reference can pass the z test below (axis_gap <
     // reach, with the largest reach of any fast grain, widened against round-off), merged.
     const double rz = (rf_max + skin + travel + B[6]) * (1 + 1e-9) + 1e-12 * lz;
+    // With each interval its image im of the chunk (kMerged: intervals of several images merged,
+    // in a box not much taller than the reach).
     double iv[5][2];
+    int ivm[5];
+    constexpr int kMerged = INT_MIN;
     int ni = 0;
     for (int im = pz ? -2 : 0; im <= (pz ? 2 : 0); ++im) {  // (the images of axis_gap)
       const double lo = B[4] + im * lz - rz, hi = B[5] + im * lz + rz;
-      if (ni > 0 && lo <= iv[ni - 1][1]) iv[ni - 1][1] = std::max(iv[ni - 1][1], hi);
-      else iv[ni][0] = lo, iv[ni][1] = hi, ++ni;
+      if (ni > 0 && lo <= iv[ni - 1][1]) iv[ni - 1][1] = std::max(iv[ni - 1][1], hi), ivm[ni - 1] = kMerged;
+      else iv[ni][0] = lo, iv[ni][1] = hi, ivm[ni] = im, ++ni;
     }
     const std::size_t j0 = ch * kSearchChunk, nj = std::min(n, j0 + kSearchChunk) - j0;
+    // The y buckets that hold every fast grain whose y can pass the y test (axis_gap < reach:
+    // y within rz of [B[2], B[3]] in some image), with a bucket more on each side against
+    // round-off; every bucket once (all of them when the range reaches round the box).
+    const double ylo = B[2] - rz, yhi = B[3] + rz;
+    const bool all_y = yhi - ylo + 3 * cy >= ly;
+    const long yc0 = all_y ? 0 : static_cast<long>(std::floor(ylo / cy)) - 1;
+    const long yc1 = all_y ? static_cast<long>(ny) - 1 : static_cast<long>(std::floor(yhi / cy)) + 1;
+    const long nyl = static_cast<long>(ny);
     for (int q = 0; q < ni; ++q) {
-      const auto zlo = std::lower_bound(fz.begin(), fz.end(), std::make_pair(iv[q][0], INT_MIN));
-      const auto zhi = std::upper_bound(fz.begin(), fz.end(), std::make_pair(iv[q][1], INT_MAX));
+      // (an interval beyond every fast grain's z: nothing to visit)
+      if (iv[q][1] < fz.front().first || iv[q][0] > fz.back().first) continue;
+      for (long yc = yc0; yc <= yc1; ++yc) {
+      const auto yb = static_cast<std::size_t>(((yc % nyl) + nyl) % nyl);
+      const auto b0 = yfz.begin() + ys[yb], b1 = yfz.begin() + ys[yb + 1];
+      const auto zlo = std::lower_bound(b0, b1, std::make_pair(iv[q][0], INT_MIN));
+      const auto zhi = std::upper_bound(b0, b1, std::make_pair(iv[q][1], INT_MAX));
       for (auto it = zlo; it < zhi; ++it) {
         const int f = it->second;
         const auto i = static_cast<std::size_t>(f);
         const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
         const double reach = ci + B[6];
-        // (x as the test below: not with Lees-Edwards images, whose x shift depends on the pair)
-        if ((!le && axis_gap(xi, B[0], B[1], lx, true) >= reach) || axis_gap(yi, B[2], B[3], ly, true) >= reach ||
-            axis_gap(zi, B[4], B[5], lz, pz) >= reach)
+        // x as the test below: with Lees-Edwards images, a pair whose z image is that of the
+        // chunk's interval (every pair that can pass, when the intervals are apart) has j's x
+        // shifted by that image's offset (Box::minimum_image: k = -im, dx -= k le_offset), so
+        // the tests below take f's x shifted the other way, xs (wrapped; their tolerances
+        // cover its round-off); unknown for merged intervals (no x test; twenty-second
+        // session: without it the search tested every chunk of a column along x, a cost that
+        // grows as n^(4/3)).
+        const int img = ivm[q];
+        const bool x_known = !le || img != kMerged;
+        double xs = xi;
+        if (le && x_known && img != 0) xs -= img * built.le_offset, Box::wrap1(xs, lx);
+        if ((x_known && axis_gap(xs, B[0], B[1], lx, true) >= reach * (1 + 1e-9) + 1e-12 * lx) ||
+            axis_gap(yi, B[2], B[3], ly, true) >= reach || axis_gap(zi, B[4], B[5], lz, pz) >= reach)
           continue;
         // A cheap reject of the chunk's references first (element-wise, vectorised), then the
-        // exact minimum image for those left. (Conservative: the Lees-Edwards x image is
-        // shifted, so x is left out there; z references may lie up to a skin outside [0, lz),
+        // exact minimum image for those left. (Conservative: x from xs, left out where its
+        // image is not known; z references may lie up to a skin outside [0, lz),
         // where lz - az < 0 gives the image's distance squared. Each term is the minimum image's
         // distance along its axis up to round-off, which the tolerance covers, so only pairs the
         // exact test would drop are skipped. The squared sum, not each axis alone, and the reject
@@ -624,9 +672,9 @@ bool System::partial_rebuild() {
 #pragma omp simd
         for (std::size_t e = 0; e < nj; ++e) {
           const std::size_t j = j0 + e;
-          const double ax = std::abs(XR[j] - xi), ay = std::abs(YR[j] - yi), az = std::abs(ZR[j] - zi);
+          const double ax = std::abs(XR[j] - xs), ay = std::abs(YR[j] - yi), az = std::abs(ZR[j] - zi);
           const double cut = ci + R[j];
-          const double sx = le ? 0.0 : std::min(ax, lx - ax), sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
+          const double sx = x_known ? std::min(ax, lx - ax) : 0.0, sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
           keep[e] = sx * sx + sy * sy + sz * sz < cut * cut * (1 + 1e-9) ? 1 : 0;
         }
         for (std::size_t e = 0; e < nj; ++e) {
@@ -638,6 +686,7 @@ bool System::partial_rebuild() {
           if (dx * dx + dy * dy + dz * dz < cut * cut)
             got.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
         }
+      }
       }
     }
   };
