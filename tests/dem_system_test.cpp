@@ -666,15 +666,15 @@ TEST_SUITE("unit/dem") {
     }
   }
 
-  TEST_CASE("partial rebuilds: the search in a Lees-Edwards box many reaches wide (buckets in y, x through the image offset)") {
-    // 2000 grains at phi 0.1: the box is ~12 reaches wide, so that a chunk's search visits only
-    // the fast grains' buckets of reference y near its box, and with the image of a pair in z
-    // known from the chunk's z interval, tests x with f's x shifted by that image's offset
-    // (partial_rebuild). Every seventh grain is fast and crosses the Lees-Edwards boundary in
-    // both directions while the offset sweeps the box (~1.3 lx in 1500 steps); right after every
-    // partial rebuild every pair within reach of the list's bound must be listed. (Checked: with
-    // the offset's sign turned, or x tested with f's own x, pairs across the boundary are
-    // missed; so are pairs when a chunk visits only the bucket of its box's centre.)
+  TEST_CASE("partial rebuilds: the search's grid in a Lees-Edwards box many reaches wide (x through the image offset)") {
+    // 2000 grains at phi 0.1: the box is ~12 reaches wide, so that partial_rebuild's grid of the
+    // chunks has cells that a chunk does not reach, and each fast grain's image through the
+    // Lees-Edwards boundary is looked up with its x shifted by that image's offset. Every seventh
+    // grain is fast and crosses the boundary in both directions while the offset sweeps the box
+    // (~1.3 lx in 1500 steps); right after every partial rebuild every pair within reach of the
+    // list's bound must be listed. (Checked: with the offset's sign turned, pairs across the
+    // boundary are missed; so are pairs when a chunk is put only into its first cell along x, or
+    // along y, or z.)
     System s = gas(2000, 0.001, 0.002, 0.1, 0.5, 0.5, 53);
     const double rate = 600;
     s.box.lees_edwards = true;

@@ -550,39 +550,18 @@ bool System::partial_rebuild() {
     x_ref_[i] = xr, y_ref_[i] = p.y[i], z_ref_[i] = p.z[i];
     grow_search_box(i);  // (boxes only grow until the full build)
   }
-  // The fast grains by reference z (ties by slot), and their largest radius: the search visits,
-  // for each chunk of references, only the fast grains whose z can pass its box test, instead of
-  // testing every fast grain against every chunk (4 ms per partial rebuild at 1e5 grains with k
-  // up to 640; nineteenth session). The same tests follow, so the same pairs are found.
-  std::vector<std::pair<double, int>>& fz = pr_fz_;
-  fz.clear();
+  // The search, from the fast grains: the chunks of kSearchChunk references (their bounding boxes
+  // search_box_, each with its largest radius) in a grid of cells, each chunk in every cell its
+  // box widened by the largest reach meets, and each fast grain's images (in z, with their
+  // Lees-Edwards x shift) looked up in their cells; every (fast grain, image, chunk) found then
+  // goes through the tests of a chunk. (Before, each chunk searched the fast grains by their z,
+  // a cost that grew as n k / lz with k ~ n: 1.7, 4.8 and 11.6 ms per partial rebuild at 1e5, 2e5
+  // and 4e5 grains, 5 ns per particle-step at 4e5; this search 0.9, 2.3 and 4.6 ms, a timing
+  // build on one thread, twenty-second session.) Every test is a lower bound of the exact test
+  // that ends it, so exactly the pairs that pass it are found, whatever the order in which they
+  // come (sorted below).
   double rf_max = 0;
-  for (int f : fast) {
-    fz.emplace_back(z_ref_[static_cast<std::size_t>(f)], f);
-    rf_max = std::max(rf_max, p.radius[static_cast<std::size_t>(f)]);
-  }
-  std::sort(fz.begin(), fz.end());
-  // And by reference y: buckets of width cy (about the largest reach, rz below), each in the
-  // order of fz (by z, ties by slot), so that a chunk visits only the buckets its y test can pass
-  // as well (with the z order alone the visits grow as n k / lz, and k with n: the search was
-  // 2 ns per particle-step at 1e5 grains and grew faster than n; twenty-second session).
-  const double rz_max = (rf_max + skin + travel + r_max_) * (1 + 1e-9) + 1e-12 * std::max(ly, lz);
-  const std::size_t ny = static_cast<std::size_t>(std::clamp(std::floor(ly / std::max(rz_max, 1e-300)), 1.0, 4096.0));
-  const double cy = ly / static_cast<double>(ny);
-  auto y_bucket = [&](double y) {
-    return static_cast<std::size_t>(std::clamp(std::floor(y / cy), 0.0, static_cast<double>(ny - 1)));
-  };
-  std::vector<int>& ys = pr_ys_;
-  std::vector<std::pair<double, int>>& yfz = pr_yfz_;
-  ys.assign(ny + 1, 0);
-  for (const auto& e : fz) ++ys[y_bucket(y_ref_[static_cast<std::size_t>(e.second)]) + 1];
-  for (std::size_t c = 0; c < ny; ++c) ys[c + 1] += ys[c];
-  yfz.resize(fz.size());
-  {
-    std::vector<int>& at = pr_yat_;
-    at.assign(ys.begin(), ys.end() - 1);
-    for (const auto& e : fz) yfz[static_cast<std::size_t>(at[y_bucket(y_ref_[static_cast<std::size_t>(e.second)])]++)] = e;
-  }
+  for (int f : fast) rf_max = std::max(rf_max, p.radius[static_cast<std::size_t>(f)]);
   Box built = box;  // the images of the last full build
   if (built.lees_edwards) {
     built.le_offset = box.le_offset - strain * lz;
@@ -594,109 +573,140 @@ bool System::partial_rebuild() {
   const double* const YR = y_ref_.data();
   const double* const ZR = z_ref_.data();
   const double* const R = p.radius.data();
-  // Over every reference: the chunks of kSearchChunk slots, each thread over those of the blocks
-  // it owns in the step (owned_ranges), each with its own vector (sorted and merged below: the
-  // same list for any split). A chunk is
-  // skipped when the bounding box of its references (search_box_, with its largest radius) lies
-  // beyond every per-grain test along an axis (axis_gap: a lower bound of the tests below, so the
-  // same pairs are found; twelfth session: the search over every reference was half of a
-  // partial rebuild, 0.9 ms per call at 20000 grains).
   std::vector<std::vector<std::pair<int, int>>>& found = pr_found_;
   found.resize(static_cast<std::size_t>(nt));
   const std::size_t nc = (n + kSearchChunk - 1) / kSearchChunk;
   const double* const SB = search_box_.data();
   const bool le = box.lees_edwards, pz = box.periodic_z;
   const double lzp = pz ? lz : HUGE_VAL;  // (the cheap reject's z period: none when not periodic)
-  // The new pairs of the fast grains with the references of chunk ch, into got.
-  auto search_chunk = [&](std::size_t ch, std::vector<std::pair<int, int>>& got) {
+  // The largest reach of any pair (a fast grain's radius, the skin, the travel, a chunk's largest
+  // radius), widened against round-off.
+  const double rw = (rf_max + skin + travel + r_max_) * (1 + 1e-9) + 1e-12 * std::max({lx, ly, lz});
+  // The grid: x and y over the box (periodic), z over the boxes' range widened by rw; cells of the
+  // side of a chunk's share of the volume widened by 2 rw (a compact chunk in ~2 cells per axis;
+  // boxes grown by partial rebuilds or made across a jump of the Morton order lie in more), at
+  // most ~8 per chunk.
+  double zg0 = HUGE_VAL, zg1 = -HUGE_VAL;
+  for (std::size_t ch = 0; ch < nc; ++ch) zg0 = std::min(zg0, SB[7 * ch + 4]), zg1 = std::max(zg1, SB[7 * ch + 5]);
+  zg0 -= rw, zg1 += rw;
+  const double side = std::cbrt(lx * ly * (zg1 - zg0) / static_cast<double>(std::max<std::size_t>(nc, 1))) + 2 * rw;
+  auto cells = [side](double L) { return static_cast<long>(std::clamp(std::floor(L / side), 1.0, 1024.0)); };
+  long gnx = cells(lx), gny = cells(ly), gnz = cells(zg1 - zg0);
+  while (gnx * gny * gnz > 8 * static_cast<long>(nc) + 64) {
+    long& big = gnx >= gny && gnx >= gnz ? gnx : (gny >= gnz ? gny : gnz);
+    big = std::max(1L, big / 2);
+  }
+  const double wx = lx / static_cast<double>(gnx), wy = ly / static_cast<double>(gny);
+  const double wz = (zg1 - zg0) / static_cast<double>(gnz);
+  // The cell of v along an axis of nv cells of width w: periodic (x, y: floor(v / w) modulo nv)
+  // or clamped (z). A chunk's cells: those of [lo - e, hi + e], e = 1e-9 of the axis, whose
+  // floors (with e far above the round-off of v / w and of w nv against the period) take every
+  // point of [lo, hi] and of its periodic images to the cells that hold it; along a periodic axis
+  // all cells, once, when that reaches round the box.
+  auto wrap_cell = [](long c, long nv) { return ((c % nv) + nv) % nv; };
+  auto periodic_cell = [&](double v, double w, long nv) { return wrap_cell(static_cast<long>(std::floor(v / w)), nv); };
+  auto clamped_cell = [](double v, double w, long nv) {
+    return static_cast<long>(std::clamp(std::floor(v / w), 0.0, static_cast<double>(nv - 1)));
+  };
+  auto periodic_range = [](double lo, double hi, double w, double L, long nv, long& c0, long& c1) {
+    lo -= 1e-9 * L, hi += 1e-9 * L;
+    if (hi - lo + w >= L) c0 = 0, c1 = nv - 1;
+    else c0 = static_cast<long>(std::floor(lo / w)), c1 = static_cast<long>(std::floor(hi / w));
+  };
+  // Each chunk in its cells (counting sort: cell starts gs, chunks gc); a chunk in more than
+  // kWideCells cells (a box grown across the system) goes into `wide` instead, tried by every
+  // fast grain's every image.
+  constexpr long kWideCells = 64;
+  std::vector<int>& gs = pr_gs_;
+  std::vector<int>& gc = pr_gc_;
+  std::vector<int>& wide = pr_wide_;
+  std::vector<long>& gr = pr_gr_;  // per chunk: its x, y, z cell ranges
+  gs.assign(static_cast<std::size_t>(gnx * gny * gnz + 1), 0);
+  gr.resize(6 * nc);
+  wide.clear();
+  auto each_cell = [&](std::size_t ch, auto&& f) {
+    const long* const g = &gr[6 * ch];
+    for (long cz = g[4]; cz <= g[5]; ++cz)
+      for (long cy = g[2]; cy <= g[3]; ++cy)
+        for (long cx = g[0]; cx <= g[1]; ++cx)
+          f(static_cast<std::size_t>((cz * gny + wrap_cell(cy, gny)) * gnx + wrap_cell(cx, gnx)));
+  };
+  for (std::size_t ch = 0; ch < nc; ++ch) {
     const double* const B = SB + 7 * ch;
-    // The z intervals in which a fast grain's reference can pass the z test below (axis_gap <
-    // reach, with the largest reach of any fast grain, widened against round-off), merged.
-    const double rz = (rf_max + skin + travel + B[6]) * (1 + 1e-9) + 1e-12 * lz;
-    // With each interval its image im of the chunk (kMerged: intervals of several images merged,
-    // in a box not much taller than the reach).
-    double iv[5][2];
-    int ivm[5];
-    constexpr int kMerged = INT_MIN;
-    int ni = 0;
-    for (int im = pz ? -2 : 0; im <= (pz ? 2 : 0); ++im) {  // (the images of axis_gap)
-      const double lo = B[4] + im * lz - rz, hi = B[5] + im * lz + rz;
-      if (ni > 0 && lo <= iv[ni - 1][1]) iv[ni - 1][1] = std::max(iv[ni - 1][1], hi), ivm[ni - 1] = kMerged;
-      else iv[ni][0] = lo, iv[ni][1] = hi, ivm[ni] = im, ++ni;
+    long* const g = &gr[6 * ch];
+    periodic_range(B[0] - rw, B[1] + rw, wx, lx, gnx, g[0], g[1]);
+    periodic_range(B[2] - rw, B[3] + rw, wy, ly, gny, g[2], g[3]);
+    const double ez_ = 1e-9 * (zg1 - zg0);
+    g[4] = clamped_cell(B[4] - rw - zg0 - ez_, wz, gnz), g[5] = clamped_cell(B[5] + rw - zg0 + ez_, wz, gnz);
+    if ((g[1] - g[0] + 1) * (g[3] - g[2] + 1) * (g[5] - g[4] + 1) > kWideCells) {
+      wide.push_back(static_cast<int>(ch)), g[0] = 1, g[1] = 0;  // (no cells)
+      continue;
     }
+    each_cell(ch, [&](std::size_t c) { ++gs[c + 1]; });
+  }
+  for (std::size_t c = 1; c < gs.size(); ++c) gs[c] += gs[c - 1];
+  gc.resize(static_cast<std::size_t>(gs.back()));
+  {
+    std::vector<int>& at = pr_gat_;
+    at.assign(gs.begin(), gs.end() - 1);
+    for (std::size_t ch = 0; ch < nc; ++ch)
+      if (gr[6 * ch] <= gr[6 * ch + 1]) each_cell(ch, [&](std::size_t c) { gc[static_cast<std::size_t>(at[c]++)] = static_cast<int>(ch); });
+  }
+  // The new pairs of fast grain f, through its image im (z - im lz; x shifted by -im le_offset
+  // with Lees-Edwards images, the x of j's image for the pairs whose z image is im:
+  // Box::minimum_image, k = -im), with the references of chunk ch, into got.
+  auto search_chunk = [&](std::size_t i, double xs, double zs, std::size_t ch, std::vector<std::pair<int, int>>& got) {
+    const double* const B = SB + 7 * ch;
+    const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
+    const double reach = ci + B[6], wide_reach = reach * (1 + 1e-9) + 1e-12 * std::max(lx, lz);
+    // (xs and zs carry the round-off of the shift: the wider reach)
+    if (axis_gap(xs, B[0], B[1], lx, true) >= wide_reach || axis_gap(yi, B[2], B[3], ly, true) >= reach ||
+        axis_gap(zs, B[4], B[5], lz, false) >= wide_reach)
+      return;
+    // A cheap reject of the chunk's references first (element-wise, vectorised), then the
+    // exact minimum image for those left. (Conservative: z references may lie up to a skin
+    // outside [0, lz), where lz - az < 0 gives the image's distance squared. Each term is the
+    // minimum image's distance along its axis up to round-off, which the tolerance covers, so
+    // only pairs the exact test would drop are skipped. The squared sum, not each axis alone, and
+    // the reject apart from the exact test, whose floor() divisions were most of a partial
+    // rebuild's search at 1e5 grains: nineteenth session.)
     const std::size_t j0 = ch * kSearchChunk, nj = std::min(n, j0 + kSearchChunk) - j0;
-    // The y buckets that hold every fast grain whose y can pass the y test (axis_gap < reach:
-    // y within rz of [B[2], B[3]] in some image), with a bucket more on each side against
-    // round-off; every bucket once (all of them when the range reaches round the box).
-    const double ylo = B[2] - rz, yhi = B[3] + rz;
-    const bool all_y = yhi - ylo + 3 * cy >= ly;
-    const long yc0 = all_y ? 0 : static_cast<long>(std::floor(ylo / cy)) - 1;
-    const long yc1 = all_y ? static_cast<long>(ny) - 1 : static_cast<long>(std::floor(yhi / cy)) + 1;
-    const long nyl = static_cast<long>(ny);
-    for (int q = 0; q < ni; ++q) {
-      // (an interval beyond every fast grain's z: nothing to visit)
-      if (iv[q][1] < fz.front().first || iv[q][0] > fz.back().first) continue;
-      for (long yc = yc0; yc <= yc1; ++yc) {
-      const auto yb = static_cast<std::size_t>(((yc % nyl) + nyl) % nyl);
-      const auto b0 = yfz.begin() + ys[yb], b1 = yfz.begin() + ys[yb + 1];
-      const auto zlo = std::lower_bound(b0, b1, std::make_pair(iv[q][0], INT_MIN));
-      const auto zhi = std::upper_bound(b0, b1, std::make_pair(iv[q][1], INT_MAX));
-      for (auto it = zlo; it < zhi; ++it) {
-        const int f = it->second;
-        const auto i = static_cast<std::size_t>(f);
-        const double xi = XR[i], yi = YR[i], zi = ZR[i], ci = R[i] + skin + travel;
-        const double reach = ci + B[6];
-        // x as the test below: with Lees-Edwards images, a pair whose z image is that of the
-        // chunk's interval (every pair that can pass, when the intervals are apart) has j's x
-        // shifted by that image's offset (Box::minimum_image: k = -im, dx -= k le_offset), so
-        // the tests below take f's x shifted the other way, xs (wrapped; their tolerances
-        // cover its round-off); unknown for merged intervals (no x test; twenty-second
-        // session: without it the search tested every chunk of a column along x, a cost that
-        // grows as n^(4/3)).
-        const int img = ivm[q];
-        const bool x_known = !le || img != kMerged;
-        double xs = xi;
-        if (le && x_known && img != 0) xs -= img * built.le_offset, Box::wrap1(xs, lx);
-        if ((x_known && axis_gap(xs, B[0], B[1], lx, true) >= reach * (1 + 1e-9) + 1e-12 * lx) ||
-            axis_gap(yi, B[2], B[3], ly, true) >= reach || axis_gap(zi, B[4], B[5], lz, pz) >= reach)
-          continue;
-        // A cheap reject of the chunk's references first (element-wise, vectorised), then the
-        // exact minimum image for those left. (Conservative: x from xs, left out where its
-        // image is not known; z references may lie up to a skin outside [0, lz),
-        // where lz - az < 0 gives the image's distance squared. Each term is the minimum image's
-        // distance along its axis up to round-off, which the tolerance covers, so only pairs the
-        // exact test would drop are skipped. The squared sum, not each axis alone, and the reject
-        // apart from the exact test, whose floor() divisions were most of a partial rebuild's
-        // search at 1e5 grains: nineteenth session.)
-        alignas(64) unsigned char keep[kSearchChunk];
+    alignas(64) unsigned char keep[kSearchChunk];
 #pragma omp simd
-        for (std::size_t e = 0; e < nj; ++e) {
-          const std::size_t j = j0 + e;
-          const double ax = std::abs(XR[j] - xs), ay = std::abs(YR[j] - yi), az = std::abs(ZR[j] - zi);
-          const double cut = ci + R[j];
-          const double sx = x_known ? std::min(ax, lx - ax) : 0.0, sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
-          keep[e] = sx * sx + sy * sy + sz * sz < cut * cut * (1 + 1e-9) ? 1 : 0;
-        }
-        for (std::size_t e = 0; e < nj; ++e) {
-          const std::size_t j = j0 + e;
-          if (!keep[e] || j == i) continue;
-          double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
-          const double cut = ci + R[j];
-          built.minimum_image(dx, dy, dz);
-          if (dx * dx + dy * dy + dz * dz < cut * cut)
-            got.emplace_back(std::min<int>(f, static_cast<int>(j)), std::max<int>(f, static_cast<int>(j)));
-        }
-      }
-      }
+    for (std::size_t e = 0; e < nj; ++e) {
+      const std::size_t j = j0 + e;
+      const double ax = std::abs(XR[j] - xs), ay = std::abs(YR[j] - yi), az = std::abs(ZR[j] - zi);
+      const double cut = ci + R[j];
+      const double sx = std::min(ax, lx - ax), sy = std::min(ay, ly - ay), sz = std::min(az, lzp - az);
+      keep[e] = sx * sx + sy * sy + sz * sz < cut * cut * (1 + 1e-9) ? 1 : 0;
+    }
+    for (std::size_t e = 0; e < nj; ++e) {
+      const std::size_t j = j0 + e;
+      if (!keep[e] || j == i) continue;
+      double dx = XR[j] - xi, dy = YR[j] - yi, dz = ZR[j] - zi;
+      const double cut = ci + R[j];
+      built.minimum_image(dx, dy, dz);
+      if (dx * dx + dy * dy + dz * dz < cut * cut)
+        got.emplace_back(std::min<int>(static_cast<int>(i), static_cast<int>(j)), std::max<int>(static_cast<int>(i), static_cast<int>(j)));
     }
   };
-  // Each thread over the chunks of the blocks it owns (the block bounds are whole chunks).
+  // Each thread over a share of the fast grains (every nt-th).
   auto search = [&](std::size_t t) {
     std::vector<std::pair<int, int>>& got = found[t];
     got.clear();
-    for (std::size_t r = t; r < own.size(); r += found.size())
-      for (std::size_t ch = own[r].first / kSearchChunk; ch < std::min(nc, (own[r].second + kSearchChunk - 1) / kSearchChunk); ++ch)
-        search_chunk(ch, got);
+    for (std::size_t u = t; u < fast.size(); u += found.size()) {
+      const auto i = static_cast<std::size_t>(fast[u]);
+      for (int im = pz ? -2 : 0; im <= (pz ? 2 : 0); ++im) {  // (the images of axis_gap)
+        const double zs = ZR[i] - im * lz;
+        if (zs < zg0 || zs > zg1) continue;  // (beyond every chunk's box)
+        double xs = XR[i];
+        if (le && im != 0) xs -= im * built.le_offset, Box::wrap1(xs, lx);
+        const auto c = static_cast<std::size_t>((clamped_cell(zs - zg0, wz, gnz) * gny + periodic_cell(YR[i], wy, gny)) * gnx +
+                                                periodic_cell(xs, wx, gnx));
+        for (int q = gs[c]; q < gs[c + 1]; ++q) search_chunk(i, xs, zs, static_cast<std::size_t>(gc[static_cast<std::size_t>(q)]), got);
+        for (const int ch : wide) search_chunk(i, xs, zs, static_cast<std::size_t>(ch), got);
+      }
+    }
   };
   run_on(tm, search);
   for (const auto& v : found) add.insert(add.end(), v.begin(), v.end());

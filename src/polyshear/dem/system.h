@@ -299,9 +299,10 @@ class System {
   std::vector<std::pair<double, int>> pr_top_;
   std::vector<std::vector<std::pair<double, int>>> pr_tops_;  // per thread
   std::vector<int> pr_fast_;
-  std::vector<std::pair<double, int>> pr_fz_;  // the fast grains by reference z (partial_rebuild)
-  std::vector<std::pair<double, int>> pr_yfz_;  // pr_fz_ in buckets of reference y
-  std::vector<int> pr_ys_, pr_yat_;            // the buckets' starts in pr_yfz_; a fill cursor
+  // partial_rebuild's grid of the chunks: cell starts, chunks, a fill cursor, the chunks in too
+  // many cells, each chunk's cell ranges
+  std::vector<int> pr_gs_, pr_gc_, pr_gat_, pr_wide_;
+  std::vector<long> pr_gr_;
   std::vector<std::pair<int, int>> pr_add_;
   std::vector<std::size_t> pr_at_;  // the insertion points of pr_add_ in the list
   // partial_rebuild's search: per chunk of kSearchChunk slots, the bounding box of the list
