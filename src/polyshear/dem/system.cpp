@@ -555,8 +555,8 @@ bool System::partial_rebuild() {
   // box widened by the largest reach meets, and each fast grain's images (in z, with their
   // Lees-Edwards x shift) looked up in their cells; every (fast grain, image, chunk) found then
   // goes through the tests of a chunk. (Before, each chunk searched the fast grains by their z,
-  // a cost that grew as n k / lz with k ~ n: 1.7, 4.8 and 11.6 ms per partial rebuild at 1e5, 2e5
-  // and 4e5 grains, 5 ns per particle-step at 4e5; this search 0.9, 2.3 and 4.6 ms, a timing
+  // a cost that grew as n k / lz with k ~ n: 1.8, 5.1 and 11.6 ms per partial rebuild at 1e5, 2e5
+  // and 4e5 grains, 5 ns per particle-step at 4e5; this search 1.0, 2.4 and 4.6 ms, a timing
   // build on one thread, twenty-second session.) Every test is a lower bound of the exact test
   // that ends it, so exactly the pairs that pass it are found, whatever the order in which they
   // come (sorted below).
