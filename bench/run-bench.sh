@@ -40,7 +40,7 @@
 #              reaches 0.5 of the smaller radius (docs/performance.md, seventh session); e.g.
 #              the dense size scan of docs/performance.md (twenty-first session), in its own WORKDIR:
 #              WORKLOADS=poly-le LAMMPS=0 LE_COMPRESS=30000 LE_STAGES=6 LE_SHEAR=5000 STEPS=1000
-#              NS="1000 5000 20000 100000 200000 400000 1000000" (1e6: ~50 min of preparation on two
+#              NS="1000 5000 20000 100000 200000 400000 1000000" (1e6: ~45-50 min of preparation on two
 #              threads, ~1 GB)
 #   SCAN       particle numbers of the size scan (compaction phase, see below) [""]
 #   AUTOGROUP_NICE  if set, written to /proc/self/autogroup first (Linux with
