@@ -6,7 +6,6 @@
 #if defined(__SSE2__)
 #include <immintrin.h>
 #endif
-#include <climits>
 #include <cstddef>
 #include <chrono>
 #include <cmath>
@@ -473,9 +472,10 @@ bool System::partial_rebuild() {
     return a.first > b.first || (a.first == b.first && a.second < b.second);
   };
   // Each thread over the slots of the blocks it owns in the step (owned_ranges: their data were
-  // last written by its own drift). The search below gains from it (89 -> 82 us per partial
-  // rebuild on two threads at 20000 grains, nineteenth session); this loop, which streams its
-  // arrays, takes ~72 us there on one thread and on two either way.
+  // last written by its own drift). This loop, which streams its arrays, takes ~72 us per partial
+  // rebuild on one thread and on two either way at 20000 grains (nineteenth session; the search
+  // over the chunks that the threads owned gained from that split, 89 -> 82 us, but the search
+  // below goes from the fast grains).
   const std::vector<std::pair<std::size_t, std::size_t>> own = owned_ranges(n, tops.size());
   run_on(tm, [&](std::size_t t) {
     std::vector<std::pair<double, int>>& top = tops[t];
@@ -631,13 +631,13 @@ bool System::partial_rebuild() {
         for (long cx = g[0]; cx <= g[1]; ++cx)
           f(static_cast<std::size_t>((cz * gny + wrap_cell(cy, gny)) * gnx + wrap_cell(cx, gnx)));
   };
+  const double ze = 1e-9 * (zg1 - zg0);  // (e along z)
   for (std::size_t ch = 0; ch < nc; ++ch) {
     const double* const B = SB + 7 * ch;
     long* const g = &gr[6 * ch];
     periodic_range(B[0] - rw, B[1] + rw, wx, lx, gnx, g[0], g[1]);
     periodic_range(B[2] - rw, B[3] + rw, wy, ly, gny, g[2], g[3]);
-    const double ez_ = 1e-9 * (zg1 - zg0);
-    g[4] = clamped_cell(B[4] - rw - zg0 - ez_, wz, gnz), g[5] = clamped_cell(B[5] + rw - zg0 + ez_, wz, gnz);
+    g[4] = clamped_cell(B[4] - rw - zg0 - ze, wz, gnz), g[5] = clamped_cell(B[5] + rw - zg0 + ze, wz, gnz);
     if ((g[1] - g[0] + 1) * (g[3] - g[2] + 1) * (g[5] - g[4] + 1) > kWideCells) {
       wide.push_back(static_cast<int>(ch)), g[0] = 1, g[1] = 0;  // (no cells)
       continue;
