@@ -235,6 +235,25 @@ TEST_SUITE("cli/fit-phic") {
     CHECK(r.status == 0);  // I_g0 fixed: 2 parameters, 3 groups suffice
   }
 
+  TEST_CASE("one GSD: the d_ac-d_aw line (4) is skipped with a note, not a degenerate fit") {
+    test::TempDir d;
+    Tsv t = synth();
+    t.rows.resize(8);  // one group: every run has the same d_aw
+    const auto r = test::run(kFit + " " + write(d, "runs.tsv", render(t)) + " --bootstrap 0 --skip-small-groups");
+    CAPTURE(r.err);
+    REQUIRE(r.status == 0);
+    CHECK(r.err.find("the d_ac-d_aw fit (4) is skipped") != std::string::npos);
+    CHECK(r.err.find("runs of one d_aw") != std::string::npos);
+    CHECK(r.out.find("\nphi_c\t") != std::string::npos);
+    CHECK(r.out.find("\ndac_intercept\t") == std::string::npos);
+    // two groups fit it again
+    Tsv t2 = synth();
+    t2.rows.resize(16);
+    const auto r2 = test::run(kFit + " " + write(d, "runs2.tsv", render(t2)) + " --bootstrap 0 --skip-small-groups");
+    REQUIRE(r2.status == 0);
+    CHECK(r2.out.find("\ndac_intercept\t") != std::string::npos);
+  }
+
   TEST_CASE("--skip-small-groups: too few groups for fit 6 skip it with a warning, the rest is written") {
     test::TempDir d;
     Tsv t = synth();

@@ -98,6 +98,9 @@ TEST_SUITE("cli/gsd-gen") {
         {"--dist mono --diameter 0.05 --curve 10", "continuous"},
         {"--dist D1 --eta 1 --dmin 0.01 --dmax 0.1 -n 10 --no-such-flag", "no-such-flag"},
         {"--dist D1 --eta abc --dmin 0.01 --dmax 0.1 -n 10", "--eta"},
+        {"--dist D1 --eta nan --dmin 0.01 --dmax 0.1 -n 10", "--eta: got 'nan', not a number"},
+        {"--dist D3 --eta 1 --dmin 1e-300 --dmax 1e300 --stats --exact", "size ratio dmax/dmin"},
+        {"--dist D3 --eta 1 --dmin 0.01 --dmax 0.1 -n 10 --seed -1", "--seed"},
     };
     for (const auto& c : cases) {
       const auto r = run(tool("gsd-gen") + " " + c.args);

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "polyshear/checks/paper_check.h"
+#include "polyshear/core/errors.h"
 #include "support.h"
 
 using namespace polyshear;
@@ -32,6 +33,35 @@ const char* kExpected =
 }  // namespace
 
 TEST_SUITE("unit/paper-check") {
+  TEST_CASE("constants that are not results are refused: non-finite, err < 0, an empty interval, twice") {
+    const std::string head = "name\tvalue\terr\tci_low\tci_high\tn\tgroup\n";
+    const std::pair<const char*, const char*> bad[] = {
+        {"alpha_phi\tnan\t0.01\t0.28\t0.32\t40\t\n", "'value' = nan"},  // would "agree": 0.32 in [0.28, 0.32]
+        {"alpha_phi\t0.30\tinf\t0.28\t0.32\t40\t\n", "'err'"},
+        {"alpha_phi\t0.30\t-1\t0.28\t0.32\t40\t\n", "negative"},
+        {"alpha_phi\t0.30\t0.01\t0.32\t0.28\t40\t\n", "ci_low"},
+        {"alpha_phi\t0.30\t0.01\t-nan\t0.32\t40\t\n", "'ci_low'"},
+        {"alpha_phi\t0.30\t0.01\t0.28\t0.32\t-2\t\n", "'n'"},
+        {"alpha_phi\t0.30\t0.01\t0.28\t0.32\t40\t\nalpha_phi\t0.31\t0.01\t0.29\t0.33\t40\t\n", "twice"},
+    };
+    for (const auto& [rows, what] : bad) {
+      CAPTURE(rows);
+      bool threw = false;
+      try {
+        checks::read_constants(table(head + rows));
+      } catch (const UsageError& e) {
+        threw = true;
+        const std::string m = e.what();
+        CHECK(m.find("test:") == 0);  // source:line first
+        CHECK(m.find(what) != std::string::npos);
+      }
+      CHECK(threw);
+    }
+    // the same name in two groups is two constants
+    CHECK(checks::read_constants(table(head + "phi_c\t0.6\t0.01\t0.58\t0.62\t4\tD1\n"
+                                               "phi_c\t0.62\t0.01\t0.6\t0.64\t4\tD2\n")).size() == 2);
+  }
+
   TEST_CASE("verdicts: inside the CI agrees, outside reports sigma, missing is said") {
     const auto c = checks::read_constants(table(kConstants));
     const auto v = checks::compare_with_paper(table(kExpected), c);
@@ -87,5 +117,20 @@ TEST_SUITE("cli/paper-check") {
     CHECK(r.err.find("cannot open") != std::string::npos);
     r = test::run(test::tool("paper-check") + " --expected " + e + " " + c + " --nsigma 0");
     CHECK(r.status == 2);
+    // The default --expected from a directory without paper_checks/: the source tree's copy.
+    {
+      std::ofstream(t.file("real.tsv")) << "name\tvalue\terr\tci_low\tci_high\tn\tgroup\nalpha_phi\t0.32\t0.01\t0.30\t0.34\t40\t\n";
+    }
+    r = test::run("cd " + t.path + " && " + test::tool("paper-check") + " real.tsv");
+    CHECK(r.status == 0);
+    CHECK(r.out.find("alpha_phi") != std::string::npos);
+    CHECK(r.out.find("agrees") != std::string::npos);
+    // and a NaN constant: exit 2 naming the file and line
+    {
+      std::ofstream(t.file("nan.tsv")) << "name\tvalue\terr\tci_low\tci_high\tn\tgroup\nalpha_phi\tnan\t0.004\t0.30\t0.34\t40\t\n";
+    }
+    r = test::run(test::tool("paper-check") + " --expected " + e + " " + t.file("nan.tsv"));
+    CHECK(r.status == 2);
+    CHECK(r.err.find("nan.tsv:2: column 'value'") != std::string::npos);
   }
 }

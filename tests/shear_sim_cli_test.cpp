@@ -124,6 +124,15 @@ TEST_SUITE("cli/shear-sim") {
                                " -o " + s.dir.file("c.out"));
       CHECK(c.status == 143);
       CHECK(c.err.find("checkpoint written") != std::string::npos);
+      // the series on stdout says that it is cut short, and steady-extract refuses it
+      CHECK(c.out.find("\n# stopped: signal 15 at step " + std::to_string(stop)) != std::string::npos);
+      {
+        const std::string cut = s.dir.file("cut.tsv");
+        test::write_text(cut, c.out);
+        const auto e = test::run(test::tool("steady-extract") + " " + cut);
+        CHECK(e.status == 2);
+        CHECK(e.err.find("stopped before its end") != std::string::npos);
+      }
       const auto r = test::run(test::tool("shear-sim") + " --resume " + ck + " --quiet --tsv -o " + s.dir.file("c.out"));
       REQUIRE(r.status == 0);
       CHECK(data_lines(r.out) == data_lines(a.out));
@@ -178,6 +187,17 @@ TEST_SUITE("cli/shear-sim") {
         {" --phi-init 0.9", "--phi-init"},
         {" --skin -1", "--skin"},
         {" --kappa 5", "--kappa"},
+        // NaN is never "not given" (several options use it as their unset default)
+        {" --margin nan", "--margin"},
+        {" --skin NaN", "--skin"},
+        {" --servo-tau nan", "--servo-tau"},
+        {" --tooth-length -nan", "--tooth-length"},
+        {" --steps -3", "--steps"},
+        {" --stop-after-steps 0", "--stop-after-steps"},
+        {" --seed -1", "--seed"},
+        // an output file whose directory does not exist: refused before the first step
+        {" -o /nonexistent-dir/r.h5", "/nonexistent-dir"},
+        {" --checkpoint /nonexistent-dir/r.ckpt", "--checkpoint"},
     };
     for (const auto& [args, flag] : bad) {
       CAPTURE(args);
@@ -209,8 +229,30 @@ TEST_SUITE("cli/shear-sim") {
     CHECK(r.status == 2);
     CHECK(r.err.find("--kn: implies kappa") != std::string::npos);
     r = test::run(test::tool("shear-sim") + " --resume " + s.diam);
-    CHECK(r.status == 1);  // not a checkpoint: runtime failure
+    CHECK(r.status == 2);  // not a checkpoint: bad input
     CHECK(r.err.find("--resume") != std::string::npos);
+    r = test::run(test::tool("shear-sim") + " --resume " + s.dir.file("missing.ckpt"));
+    CHECK(r.status == 2);
+    CHECK(r.err.find("cannot open") != std::string::npos);
+    {
+      // a checkpoint cut short
+      const std::string ck = s.dir.file("t.ckpt");
+      REQUIRE(test::run(s.base + ok + " --checkpoint " + ck).status == 0);
+      test::write_text(s.dir.file("t2.ckpt"), test::slurp(ck).substr(0, 1000));
+      r = test::run(test::tool("shear-sim") + " --resume " + s.dir.file("t2.ckpt"));
+      CHECK(r.status == 2);
+      CHECK(r.err.find("--resume") != std::string::npos);
+    }
+    // Too few grains for the measuring slab: refused before the compaction, naming the inputs.
+    r = test::run("printf 'd\\n0.01\\n0.01\\n0.012\\n' | " + test::tool("shear-sim") +
+                  " --diameters - --pressure 1000 --rate 1 --strain 1 --kappa 1000");
+    CHECK(r.status == 2);
+    CHECK(r.err.find("measuring slab would be empty") != std::string::npos);
+    CHECK(r.err.find("--margin") != std::string::npos);
+    // A run that writes nothing is warned about.
+    r = test::run(s.base + " --steps 20");
+    CHECK(r.status == 0);
+    CHECK(r.err.find("writes no results") != std::string::npos);
     r = test::run(test::tool("shear-sim") + " --help");
     CHECK(r.status == 0);
     CHECK(r.out.find("--checkpoint-every") != std::string::npos);

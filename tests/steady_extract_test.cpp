@@ -332,6 +332,21 @@ TEST_SUITE("cli/steady-extract") {
     write_file(d.file("short.tsv"), head + "time\tstrain\tphi_s\n0\t0\t1\n1\t1\t2\n2\t2\t3\n");
     fails(q(d.file("short.tsv")), "samples");
 
+    // Samples out of time order (strain back at row 9, file line 37; a repeated time at row 12).
+    std::string back = head + "time\tstrain\tphi_s\n";
+    for (int i = 0; i < 30; ++i) back += std::to_string(i) + "\t" + std::to_string(i == 9 ? -5.0 : 0.1 * i) + "\t0.6\n";
+    write_file(d.file("back.tsv"), back);
+    fails(q(d.file("back.tsv")), "back.tsv:37: strain");
+    std::string again = head + "time\tstrain\tphi_s\n";
+    for (int i = 0; i < 30; ++i) again += std::to_string(i == 12 ? 11 : i) + "\t" + std::to_string(0.1 * i) + "\t0.6\n";
+    write_file(d.file("again.tsv"), again);
+    fails(q(d.file("again.tsv")), "again.tsv:40: time");
+
+    // A series that shear-sim marked as stopped by a signal: refused, unless --allow-stopped.
+    write_file(d.file("stopped.tsv"), good + "# stopped: signal 15 at step 9000, strain 9; the series is cut short\n");
+    fails(q(d.file("stopped.tsv")), "stopped before its end (signal 15 at step 9000");
+    CHECK(run(se + " --allow-stopped " + q(d.file("stopped.tsv"))).status == 0);
+
     H5Run notrun;
     notrun.no_series = true;
     write_h5_run(d.file("notrun.h5"), notrun);

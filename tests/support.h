@@ -30,6 +30,12 @@ inline std::string slurp(const std::string& path) {
   return ss.str();
 }
 
+/// Writes `text` to `path` (replacing it).
+inline void write_text(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
 /// A fresh temporary directory, removed when the object goes out of scope.
 struct TempDir {
   std::string path;

@@ -73,7 +73,9 @@ int main(int argc, char** argv) {
   app.add_option("runs", input, "runs.tsv ('-' = stdin, the default)");
   app.add_option("-o,--output", out, "constants table (default '-' = stdout), written atomically");
   app.add_option("--curves", curves, "directory for the fitted curves (TSV for gnuplot; created)");
-  app.add_option("--seed", seed, "bootstrap seed (default 1); same seed, same bytes")->capture_default_str();
+  app.add_option("--seed", seed, "bootstrap seed (default 1); same seed, same bytes")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--bootstrap", nboot, "number of bootstrap resamples, 0 (covariance errors only) or in [10, 1e6]")
       ->capture_default_str();
   app.add_option("--exponent", opt.exponent, "fit 1 exponent n in eta_eff ~ |phi_c - phi_s|^-n, in (0, 10]")

@@ -54,7 +54,9 @@ int main(int argc, char** argv) {
   auto* opt_v = app.add_option("--solid-volume", solid_volume,
                                "sample until the spheres' volume reaches V (m^3)");
   opt_n->excludes(opt_v);
-  app.add_option("--seed", seed, "random seed (default 1); same seed, same bytes")->capture_default_str();
+  app.add_option("--seed", seed, "random seed (default 1); same seed, same bytes")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--stats", stats, "write one statistics row instead of the diameters");
   app.add_flag("--exact", exact, "with --stats: statistics of the law itself, by quadrature");
   app.add_option("--curve", curve, "write the law's pdf (1/m) and cdf at N diameters, N in [2, 1e6]");

@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
   app.add_option("--rods", n_rods, "rods per repeat, in [100, 1e8]")->capture_default_str();
   app.add_option("--repeats", repeats, "independent rod samples, in [2, 1000]")->capture_default_str();
   app.add_option("--seed", seed, "random seed of the first repeat (repeat k uses seed + k)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--free-length", free_length,
                  "free-length ratio f, in (0, 10]; default: calibrated to phi = 0.6435 for equal "
                  "spheres")
@@ -104,6 +105,14 @@ int main(int argc, char** argv) {
     } else {
       if (opt_in->count() == 0)
         throw UsageError("give a diameters table (or '-' for stdin), or --dist with its parameters");
+      // (a table's diameters are used as they are: a law's parameter would be silently ignored)
+      std::string law_flags;
+      for (const char* f : {"--eta", "--dmin", "--dmax", "--diameter", "--d-small", "--d-large",
+                            "--number-frac-large", "--volume-frac-large", "--mean", "--cv"})
+        if (app.count(f) > 0) law_flags += (law_flags.empty() ? "" : ", ") + std::string(f);
+      if (!law_flags.empty())
+        throw UsageError(law_flags + ": parameters of a law, only with --dist (the table " + input +
+                         " gives the diameters)");
       const std::vector<double> d = read_diameters(input);
       s = gsd::sample_stats(d);
       e = rcp::estimate(d, opt);

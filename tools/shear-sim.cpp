@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <csignal>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <unistd.h>
 
 #ifdef POLYSHEAR_HAVE_OPENMP
 #include <omp.h>
@@ -167,6 +169,13 @@ int drive(Scene& cell, const DriveOptions& opt) {
   }
   if (!done) {
     const int sig = g_signal;
+    // The series on stdout is cut short: say so after its rows, so that steady-extract refuses it
+    // (a pipe without pipefail would otherwise pass it on as a whole run).
+    if (tsv)
+      std::cout << "# stopped: signal " << sig << " at step " << cell.steps_total() << ", strain "
+                << io::format_number(cell.strain()) << (checkpoint.empty() ? "" : " (checkpoint " + checkpoint + ")")
+                << "; the series is cut short\n"
+                << std::flush;
     if (!checkpoint.empty()) {
       write_checkpoint(cell, checkpoint);
       std::cerr << "shear-sim: signal " << sig << ": checkpoint written to " << checkpoint << "\n";
@@ -241,14 +250,16 @@ int main(int argc, char** argv) {
   app.add_option("--tooth-apex", cfg.tooth_apex, "apex position / tooth length, (0, 1] (0.5 symmetric, 1 saw)")
       ->capture_default_str();
   app.add_option("--strain", cfg.strain, "shear strain to run after compaction, (0, 1e6]");
-  app.add_option("--steps", steps, "or: number of shear time steps (benchmarks), [1, 1e12]");
+  app.add_option("--steps", steps, "shear time steps to run after compaction, [1, 1e12]: instead of --strain (fixed-length benchmarks)");
   app.add_option("--output-every", cfg.output_every, "strain between output rows, (0, 1e6]")->capture_default_str();
   app.add_option("--margin", cfg.margin, "measuring slab margin from the tooth tips (m), [0, 100 d_max]; default d_max");
   app.add_option("--skin", cfg.skin, "neighbour-list skin (m), (0, d_max]; default 0.1 d_min");
   app.add_option("--servo-tau", cfg.servo_tau, "servo time constant (s); default see docs/shear-sim.md");
   app.add_option("--phi-init", cfg.phi_init, "solid fraction of the dilute initial column, [0.01, 0.35]")
       ->capture_default_str();
-  app.add_option("--seed", cfg.seed, "random seed of the initial placement")->capture_default_str();
+  app.add_option("--seed", cfg.seed, "random seed of the initial placement, [0, 2^64)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--run-id", cfg.run_id, "run identifier stored in the output (default: output file name)");
   app.add_option("-o,--output", output, "run.h5 output file (written atomically at the end)");
   bool no_slip = false;
@@ -277,12 +288,33 @@ int main(int argc, char** argv) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     if (threads < 1 || threads > 1024) throw UsageError("--threads: must be in [1, 1024], got " + std::to_string(threads));
+    if (app.count("--steps") > 0 && (steps < 1 || steps > 1000000000000LL))
+      throw UsageError("--steps: must be in [1, 1e12], got " + std::to_string(steps));
+    if (app.count("--stop-after-steps") > 0 && stop_after < 1)
+      throw UsageError("--stop-after-steps: must be >= 1, got " + std::to_string(stop_after));
     if (!(checkpoint_every > 0 && checkpoint_every <= 1e9))
       throw UsageError("--checkpoint-every: must be in (0, 1e9] s, got " + io::format_number(checkpoint_every));
 #ifdef POLYSHEAR_HAVE_OPENMP
     omp_set_num_threads(threads);
 #endif
     if (checkpoint.empty() && !output.empty()) checkpoint = output + ".ckpt";
+    // Every file the run will write, checked before the first step: a missing or read-only
+    // directory would otherwise be found only when the run ends (and lose it).
+    const std::pair<const char*, const std::string*> files[] = {
+        {"-o", &output}, {"--checkpoint", &checkpoint}, {"--save-compacted", &save_compacted}};
+    for (const auto& [flag, file] : files) {
+      const std::string& path = *file;
+      if (path.empty()) continue;
+      const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+      const std::string d = dir.empty() ? "." : dir.string();
+      if (!std::filesystem::is_directory(d))
+        throw UsageError(std::string(flag) + " " + path + ": the directory " + d + " does not exist");
+      if (::access(d.c_str(), W_OK) != 0)
+        throw UsageError(std::string(flag) + " " + path + ": the directory " + d + " is not writable");
+    }
+    if (output.empty() && !tsv && checkpoint.empty() && save_compacted.empty())
+      std::cerr << "shear-sim: warning: neither -o, --tsv nor --checkpoint: the run writes no results "
+                   "(only the summary line on stderr)\n";
     if (scene_name != "cell" && scene_name != "le")
       throw UsageError("--scene: must be cell or le, got '" + scene_name + "'");
     bool scene_le = scene_name == "le";
@@ -294,10 +326,15 @@ int main(int argc, char** argv) {
     };
     if (!resume.empty()) {
       std::ifstream in(resume, std::ios::binary);
-      if (!in) throw RuntimeFailure("--resume: cannot open " + resume);
-      scene_le = scene::LeBox::is_checkpoint(in);
-      if (scene_le) le = std::make_unique<scene::LeBox>(scene::LeBox::restore(in, any_version));
-      else cell = std::make_unique<scene::ShearCell>(scene::ShearCell::restore(in, any_version));
+      if (!in) throw UsageError("--resume: cannot open " + resume);
+      // (a file that is not a whole checkpoint of this layout is bad input: exit 2)
+      try {
+        scene_le = scene::LeBox::is_checkpoint(in);
+        if (scene_le) le = std::make_unique<scene::LeBox>(scene::LeBox::restore(in, any_version));
+        else cell = std::make_unique<scene::ShearCell>(scene::ShearCell::restore(in, any_version));
+      } catch (const RuntimeFailure& e) {
+        throw UsageError("--resume " + resume + ": " + e.what());
+      }
       // What a resumed run may change (docs/shear-sim.md): the time step at the start of the
       // shear, then the run length. Equal values (a script that repeats its flags) change nothing.
       const auto resumed = [&](auto& scene) {

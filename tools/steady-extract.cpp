@@ -58,6 +58,9 @@ int main(int argc, char** argv) {
   app.add_option("--min-n-eff", opt.min_n_eff, "minimum effective samples of a steady plateau, in [1, 1e9]")
       ->capture_default_str();
   app.add_flag("--no-header", no_header, "omit the header row (to append rows to an existing runs.tsv)");
+  app.add_flag("--allow-stopped", opt.allow_stopped,
+               "analyse a series that shear-sim marked as stopped by a signal ('# stopped:' after its rows);\n"
+               "without it such a series is refused (exit 2): it is cut short");
   app.add_option("-o,--output", out, "output file (default '-' = stdout), written atomically");
 
   return tools::run_tool(app, argc, argv, [&] {

@@ -3,6 +3,8 @@
 /// errors onto the documented exit codes (0 ok, 1 runtime failure, 2 bad usage or input) and print
 /// them as `TOOL: error: ...` on stderr.
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -33,6 +35,19 @@ int run_tool(CLI::App& app, int argc, char** argv, Body&& body) {
     std::cerr << tool << ": error: " << e.what() << "\n"
               << "Run '" << tool << " --help' for the list of options.\n";
     return kExitUsage;
+  }
+  // NaN is never a valid value: several options use it as "not given" (their defaults are
+  // derived from the grains), and every range test `x < lo || x > hi` lets it through.
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->get_type_name() != "FLOAT") continue;
+    for (const std::string& r : o->results()) {
+      char* end = nullptr;
+      const double v = std::strtod(r.c_str(), &end);
+      if (end != r.c_str() && std::isnan(v)) {
+        std::cerr << tool << ": error: " << o->get_name() << ": got '" << r << "', not a number\n";
+        return kExitUsage;
+      }
+    }
   }
   try {
     return body();

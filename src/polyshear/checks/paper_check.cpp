@@ -29,14 +29,30 @@ std::vector<Constant> read_constants(const io::Table& t) {
              cg = t.require_column("group");
   std::vector<Constant> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const std::string at = t.source + ":" + std::to_string(t.line_of_row[r]) + ": ";
+    // A constant is a finite value with a finite error >= 0 and a finite interval ci_low <= ci_high:
+    // anything else is not a result that a check could pass (a NaN value lies in no interval, yet
+    // `ci_low <= paper <= ci_high` can hold for it).
+    auto finite = [&](std::size_t col) {
+      const double x = t.number(r, col);
+      if (!std::isfinite(x))
+        throw UsageError(at + "column '" + t.columns[col] + "' = " + t.rows[r][col] + " is not a finite number");
+      return x;
+    };
     Constant c;
     c.name = t.rows[r][cn];
     c.group = t.rows[r][cg];
-    c.value = t.number(r, cv);
-    c.err = t.number(r, ce);
-    c.ci_low = t.number(r, cl);
-    c.ci_high = t.number(r, ch);
-    c.n = t.number(r, cc);
+    c.value = finite(cv);
+    c.err = finite(ce);
+    c.ci_low = finite(cl);
+    c.ci_high = finite(ch);
+    c.n = finite(cc);
+    if (c.err < 0) throw UsageError(at + "column 'err' = " + t.rows[r][ce] + " is negative (a standard error is >= 0)");
+    if (c.ci_low > c.ci_high)
+      throw UsageError(at + "ci_low = " + t.rows[r][cl] + " is above ci_high = " + t.rows[r][ch] + " (an interval needs ci_low <= ci_high)");
+    if (c.n < 0) throw UsageError(at + "column 'n' = " + t.rows[r][cc] + " is negative (a count is >= 0)");
+    if (find(out, c.name, c.group))
+      throw UsageError(at + "constant '" + c.name + "' of group '" + c.group + "' is listed twice (each name and group once)");
     out.push_back(c);
   }
   return out;

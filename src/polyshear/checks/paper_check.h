@@ -14,7 +14,9 @@ struct Constant {
   double value = 0, err = 0, ci_low = 0, ci_high = 0, n = 0;
 };
 
-/// Reads constants.tsv rows; throws UsageError on missing columns or non-numeric cells.
+/// Reads constants.tsv rows; throws UsageError (source:line, the column and the valid range) on a
+/// missing column, a non-numeric or non-finite cell, err < 0, ci_low > ci_high, n < 0, or a
+/// name and group listed twice.
 std::vector<Constant> read_constants(const io::Table& t);
 
 /// One line of the check table.

@@ -252,7 +252,12 @@ Analysis analyze(const Dataset& d, const Options& opt, const Analysis* start) {
           y.push_back(d.runs[k].d_ac);
           if (d.has_dac_err) s.push_back(d.runs[k].d_ac_err);
         }
-    if (!x.empty()) {
+    // (a line needs two distinct d_aw, i.e. two GSDs, and a residual: three runs)
+    const bool spread = !x.empty() && *std::max_element(x.begin(), x.end()) > *std::min_element(x.begin(), x.end());
+    if (!x.empty() && (!spread || x.size() < 3))
+      a.notes.push_back("the d_ac-d_aw fit (4) is skipped: it needs runs of at least two d_aw (GSDs) and three "
+                        "runs, got " + std::to_string(x.size()) + (spread ? " runs" : " runs of one d_aw"));
+    else if (!x.empty()) {
       a.have_dac = true;
       a.dac = fit_line(x, y, s, "d_ac-d_aw fit");
       const double n = static_cast<double>(x.size());

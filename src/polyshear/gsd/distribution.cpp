@@ -93,13 +93,17 @@ Distribution Distribution::make(const GsdSpec& s) {
       require_range("--eta", s.eta, 0.0, kEtaMax, true, false);
       require_range("--dmin", s.dmin, 0.0, HUGE_VAL, true, true);
       require_range("--dmax", s.dmax, s.dmin, HUGE_VAL, true, true, "must exceed --dmin");
+      // (beyond this the volume moments d^3 .. d^6 of the statistics overflow or lose all digits)
+      if (!(s.dmax / s.dmin <= 1e6))
+        throw UsageError("--dmin, --dmax: the size ratio dmax/dmin = " + num(s.dmax / s.dmin) +
+                         " is outside the valid range (1, 1e6]");
       d.lo_ = s.dmin;
       d.hi_ = s.dmax;
       // D2 and D3 are truncated by rejection: the accepted mass of the parent law is the same,
       // 1 - (dmin/dmax)^eta, for both.
       d.norm_ = (f == Family::D1) ? 1.0 : -std::expm1(s.eta * std::log(s.dmin / s.dmax));
       if (d.norm_ < kMinMass)
-        throw UsageError("--eta = " + num(s.eta) + " with --dmin/--dmax = " + num(s.dmin / s.dmax) +
+        throw UsageError("--eta = " + num(s.eta) + " with the size ratio dmin/dmax = " + num(s.dmin / s.dmax) +
                          " leaves a probability mass " + num(d.norm_) +
                          " inside [dmin, dmax] (at least " + num(kMinMass) + " needed)");
       break;

@@ -244,6 +244,9 @@ RunSeries read_run_tsv(std::istream& in, const std::string& source, const Strict
       r.strings[k] = v;  // the first occurrence wins (tool provenance may repeat version/command)
     }
   }
+  // shear-sim's last line when a signal stopped the run (the series is cut short).
+  for (const auto& [k, v] : t.trailer)
+    if (k == "stopped") r.strings["stopped"] = v;
   t.require_column("time");
   t.require_column("strain");
   for (std::size_t c = 0; c < t.columns.size(); ++c) {

@@ -53,7 +53,9 @@ RunSeries read_run_h5(const std::string& path, const StrictSeries& strict = {});
 
 /// Reads a series TSV: provenance keys that are contract numbers are parsed as numbers, the others
 /// kept as strings; every column is a series and must be numeric and finite; `time` and `strain`
-/// are required. Errors (UsageError) name the source, line and column.
+/// are required. A `# stopped: ...` line after the rows (shear-sim stopped by a signal: the series
+/// is cut short) is kept as the string "stopped". Errors (UsageError) name the source, line and
+/// column.
 RunSeries read_run_tsv(std::istream& in, const std::string& source,
                        const StrictSeries& strict = {});
 

@@ -103,17 +103,15 @@ Table read_tsv(std::istream& in, const std::string& source) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     if (line[0] == '#') {
-      if (!have_header) {
-        std::string body = line.substr(1);
-        const auto colon = body.find(':');
-        auto trim = [](std::string s) {
-          const auto a = s.find_first_not_of(' ');
-          const auto b = s.find_last_not_of(' ');
-          return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
-        };
-        if (colon != std::string::npos)
-          t.meta.emplace_back(trim(body.substr(0, colon)), trim(body.substr(colon + 1)));
-      }
+      std::string body = line.substr(1);
+      const auto colon = body.find(':');
+      auto trim = [](std::string s) {
+        const auto a = s.find_first_not_of(' ');
+        const auto b = s.find_last_not_of(' ');
+        return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+      };
+      if (colon != std::string::npos)
+        (have_header ? t.trailer : t.meta).emplace_back(trim(body.substr(0, colon)), trim(body.substr(colon + 1)));
       continue;
     }
     auto fields = split_tabs(line);

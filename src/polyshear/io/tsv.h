@@ -36,6 +36,7 @@ void write_number_row(std::ostream& os, const std::vector<double>& values);
 struct Table {
   std::string source;                                      ///< file name, or "stdin"
   std::vector<std::pair<std::string, std::string>> meta;   ///< provenance lines before the header
+  std::vector<std::pair<std::string, std::string>> trailer;  ///< `# key: value` lines after it
   std::vector<std::string> columns;                        ///< header
   std::vector<std::vector<std::string>> rows;              ///< cells, one vector per data row
   std::vector<std::size_t> line_of_row;                    ///< 1-based line number of each row

@@ -193,11 +193,15 @@ void validate_model(const ShearCellConfig& c) {
   }
   dem::ContactParams cp{1.0, c.en, c.kt_ratio, c.mu};
   const double fmax = dem::max_dt_fraction(cp);
-  require(std::isfinite(c.dt_frac) && c.dt_frac > 0 && c.dt_frac <= fmax,
-          "--dt-frac: must be in (0, " + num(fmax) + "] (Verlet stability bound for en = " + num(c.en) +
-              ", kt/kn = " + num(c.kt_ratio) + ", see docs/shear-sim.md), got " + num(c.dt_frac));
   {
+    // (the range given is the smaller of the two bounds: the dashpot's is the lower one for
+    // every en below ~0.9)
     const double fd = dem::max_dt_fraction_dashpot(cp);
+    require(std::isfinite(c.dt_frac) && c.dt_frac > 0 && c.dt_frac <= fmax,
+            "--dt-frac: must be in (0, " + num(std::min(fmax, fd)) + "] (the smaller of the Verlet stability bound " +
+                num(fmax) + " for en = " + num(c.en) + ", kt/kn = " + num(c.kt_ratio) +
+                ", docs/shear-sim.md, and the dashpot bound " + num(fd) + ", docs/extremes.md, bound 1), got " +
+                num(c.dt_frac));
     require(c.dt_frac <= fd,
             "--dt-frac, --en: dt-frac = " + num(c.dt_frac) +
                 " exceeds the dashpot stability bound " + num(fd) + " for en = " + num(c.en) +
@@ -322,6 +326,18 @@ void ShearCell::build() {
   const double vs = solid_volume(d);
   const double h = cfg_.tooth_height;
   const double col = vs / (cfg_.phi_init * cfg_.lx * cfg_.ly) + d_max_;
+  // The measuring slab (slab()) must exist: even at solid fraction 0.3, looser than any packing
+  // sheared at constant pressure here, the grains must stand higher than 2 --margin between the
+  // tooth tips (the grains in the tooth valleys only lower them). Refused now rather than after
+  // the compaction.
+  const double loose_gap = vs / (0.3 * cfg_.lx * cfg_.ly);
+  if (!(loose_gap > 2 * cfg_.margin))
+    throw UsageError("--diameters, --lx, --ly, --margin: " + std::to_string(d.size()) + " grains of solid volume " +
+                     num(vs) + " m^3 stand at most " + num(loose_gap) + " m high over the " + num(cfg_.lx) + " x " +
+                     num(cfg_.ly) + " m^2 box (at solid fraction 0.3), not more than 2 --margin = " +
+                     num(2 * cfg_.margin) + " m: the measuring slab would be empty; use at least " +
+                     std::to_string(static_cast<long long>(std::ceil(static_cast<double>(d.size()) * 2 * cfg_.margin / loose_gap))) +
+                     " grains, a smaller box or a smaller --margin");
   sys_.walls.clear();
   sys_.walls.push_back(dem::Wall::sawtooth(0.0, +1, tl, h, n_teeth_, cfg_.tooth_apex));
   sys_.walls.push_back(dem::Wall::sawtooth(h + col + h, -1, tl, h, n_teeth_, cfg_.tooth_apex));

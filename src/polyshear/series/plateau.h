@@ -33,6 +33,9 @@ struct PlateauOptions {
   double max_steady_start_fraction = 0.5;
   /// Fewest samples accepted in the series and in the plateau (fewer: UsageError).
   std::size_t min_samples = 16;
+  /// Accept a series that shear-sim marked as stopped by a signal (`# stopped:`, cut short);
+  /// otherwise such a series is a UsageError.
+  bool allow_stopped = false;
   EquilibrationOptions equilibration{};
 };
 

@@ -49,6 +49,20 @@ io::RunSeries cut_to_strain(io::RunSeries run, double to_strain) {
 }
 
 SteadyRow extract_steady(io::RunSeries run, const PlateauOptions& opt) {
+  if (!run.string("stopped").empty() && !opt.allow_stopped)
+    throw UsageError(run.source + ": the run was stopped before its end (" + run.string("stopped") +
+                     "): resume it (shear-sim --resume CHECKPOINT) and extract the finished run, or give "
+                     "--allow-stopped to analyse the part that was run");
+  // The samples in time order: every statistic below (the plateau, the block means, the cut at
+  // --to-strain) assumes it, and a series out of order is not a run's output.
+  for (const char* axis : {"time", "strain"})
+    if (const auto* x = run.find(axis))
+      for (std::size_t k = 1; k < x->size(); ++k)
+        if (!((*x)[k] > (*x)[k - 1]))
+          throw UsageError(run.source +
+                           (k < run.line_of_sample.size() ? ":" + std::to_string(run.line_of_sample[k]) : std::string()) +
+                           ": " + axis + " = " + io::format_number((*x)[k]) + " does not increase (the sample before: " +
+                           io::format_number((*x)[k - 1]) + "); the samples must be in time order");
   SteadyRow row;
   row.run = run.string("run_id").empty() ? run.source : run.string("run_id");
   if (!std::isnan(opt.to_strain)) {
