@@ -2,6 +2,8 @@
 // message naming the flag, and the committed GSD table matching the generator.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <sstream>
 
@@ -86,7 +88,9 @@ TEST_SUITE("cli/gsd-gen") {
         {"--dist D1 --eta 1 --dmin 0.1 --dmax 0.1 -n 10", "must exceed --dmin"},
         {"--dist D2 --eta 0 --dmin 0.01 --dmax 0.1 -n 10", "--eta = 0 is outside the valid range (0, 100]"},
         {"--dist D3 --eta -1 --dmin 0.01 --dmax 0.1 -n 10", "--eta"},
-        {"--dist D1 --eta 1 --dmin 0.01 --dmax 0.1 -n 0", "-n = 0 is outside the valid range [1, 1e9]"},
+        {"--dist D1 --eta 1 --dmin 0.01 --dmax 0.1 -n 0", "-n = 0 is not a whole number in the valid range [1, 1e9]"},
+        {"--dist D1 --eta 1 --dmin 0.01 --dmax 0.1 -n 2.5", "-n = 2.5 is not a whole number"},
+        {"--dist D1 --eta 1 --dmin 0.01 --dmax 0.1 -n 2e9", "in the valid range [1, 1e9]"},
         {"--dist D7 -n 10", "not a known distribution"},
         {"--dist D1 --eta 1 --dmin 0.01 --dmax 0.1 --mean 0.02 -n 10", "--mean does not belong to --dist D1"},
         {"--dist mono --diameter 0.05 --eta 2 -n 10", "--eta does not belong to --dist mono"},
@@ -110,6 +114,13 @@ TEST_SUITE("cli/gsd-gen") {
       CHECK(r.err.find(c.needle) != std::string::npos);
       CHECK(r.out.empty());
     }
+    // -n in exponent notation is a whole number too: 1e3 grains
+    const auto r = run(tool("gsd-gen") + " --dist D1 --eta 1 --dmin 0.01 --dmax 0.1 -n 1e3");
+    REQUIRE(r.status == 0);
+    std::istringstream in(r.out);
+    std::size_t rows = 0;
+    for (std::string line; std::getline(in, line);) rows += !line.empty() && line[0] != '#' ? 1 : 0;
+    CHECK(rows == 1000 + 1);  // the header 'd' and 1000 diameters
   }
 
   TEST_CASE("--help and --version exit 0") {

@@ -64,6 +64,10 @@ int main(int argc, char** argv) {
       "are left out.\n"
       "Exit 0 ok, 1 fit did not converge / I/O error, 2 bad input.",
       "fit-phic"};
+  app.footer(
+      "Examples:\n"
+      "  fit-phic runs.tsv -o constants.tsv --curves curves/\n"
+      "  fit-phic --rcp rcp_table.tsv -o constants_rcp.tsv\n");
   tools::add_version_flag(app);
   std::string input = "-", out = "-", curves, rcp;
   unsigned long long seed = 1;

@@ -38,10 +38,15 @@ int main(int argc, char** argv) {
       "Output: a TSV with provenance lines, then a column 'd' (default), one statistics row\n"
       "(--stats), or the curve 'd pdf cdf' of the law (--curve N).",
       "gsd-gen"};
+  app.footer(
+      "Examples:\n"
+      "  gsd-gen --dist D3 --eta 2 --dmin 0.01 --dmax 0.1 -n 5000 --seed 7 > diameters.tsv\n"
+      "  gsd-gen --dist D3 --eta 2 --dmin 0.01 --dmax 0.1 --stats --exact\n"
+      "  gsd-gen --dist lognormal --mean 0.02 --cv 0.3 --stats -n 1e5\n");
   tools::add_version_flag(app);
   gsd::GsdSpec spec;
   std::string dist_name;
-  long long n = 0;
+  double n = 0;  // (a double so that -n 1e5 is accepted; a whole number is required)
   double solid_volume = gsd::kUnset;
   unsigned long long seed = 1;
   bool stats = false, exact = false;
@@ -72,8 +77,8 @@ int main(int argc, char** argv) {
     if (exact && sized) throw UsageError("--stats --exact describes the law: it takes no -n or --solid-volume");
     if (!exact && curve == 0 && !sized)
       throw UsageError("give -n N or --solid-volume V to sample (or --stats --exact, or --curve N)");
-    if (opt_n->count() && (n < 1 || n > 1000000000LL))
-      throw UsageError("-n = " + std::to_string(n) + " is outside the valid range [1, 1e9]");
+    if (opt_n->count() && (!(n >= 1 && n <= 1e9) || n != std::floor(n)))
+      throw UsageError("-n = " + io::format_number(n) + " is not a whole number in the valid range [1, 1e9]");
 
     io::Provenance prov{"gsd-gen", io::quote_command_line(argc, argv), {}};
     io::Output output(out);

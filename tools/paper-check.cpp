@@ -18,9 +18,10 @@ int main(int argc, char** argv) {
       "given in standard errors. With --reference, every stored constant of the profile must be\n"
       "reproduced within --nsigma combined errors (regression check; exit 1 if one moved).\n"
       "Exit status: 0 ok, 1 a constant moved (with --reference) or an I/O error, 2 bad usage or bad\n"
-      "input (a missing column, a non-finite value, err < 0, ci_low > ci_high, a constant twice).\n"
-      "Example: paper-check build/quick/constants_all.tsv --reference paper_checks/reference/quick.tsv",
+      "input (a missing column, a non-finite value, err < 0, ci_low > ci_high, a constant twice).",
       "paper-check"};
+  app.footer("Examples:\n  paper-check build/quick/constants_all.tsv --markdown\n"
+             "  paper-check build/quick/constants_all.tsv --reference paper_checks/reference/quick.tsv\n");
   tools::add_version_flag(app);
   static const std::string kDefaultExpected = "paper_checks/expected.tsv";
   std::string constants_path, expected_path = kDefaultExpected, reference_path, out = "-";

@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
       "  n n_rods repeats free_length phi_rcp phi_rcp_err I_GVD delta_v S_v d_mean d_aw delta_d S_d\n"
       "  phi_dw dw_in_range",
       "rcp-estimate"};
+  app.footer(
+      "Examples:\n"
+      "  gsd-gen --dist D3 --eta 1 --dmin 0.01 --dmax 0.1 -n 1e5 | rcp-estimate -\n"
+      "  rcp-estimate --dist gamma --mean 1e-3 --cv 0.5\n");
   tools::add_version_flag(app);
   std::string input;
   double n_rods = 200000;  // a double so that 1e6 is accepted

@@ -206,6 +206,13 @@ int main(int argc, char** argv) {
       "--scene le: instead, a wall-free triply periodic Lees-Edwards cube at constant volume\n"
       "(--phi, --rate, --kn required; docs/shear-sim.md, \"Lees-Edwards box\").",
       "shear-sim"};
+  app.footer(
+      "Examples:\n"
+      "  gsd-gen --dist D3 --eta 2 --dmin 0.0316 --dmax 0.1 -n 600 --seed 1 \\\n"
+      "    | shear-sim --diameters - --pressure 1000 --rate 0.5 --kappa 1e4 --strain 5 -o run.h5\n"
+      "  gsd-gen --dist mono --diameter 0.02 -n 1000 \\\n"
+      "    | shear-sim --diameters - --scene le --phi 0.585 --rate 1.6 --kn 2e4 --strain 8 --tsv > le.tsv\n"
+      "  shear-sim --resume run.h5.ckpt --strain 10 -o run10.h5    (continue a run to strain 10)\n");
   tools::add_version_flag(app);
   scene::ShearCellConfig cfg;
   std::string diameters, output, checkpoint, resume, save_compacted;

@@ -33,6 +33,11 @@ int main(int argc, char** argv) {
       "not a run). NaN in another quantity (undefined at that output, e.g. Z_c2 with no grain of\n"
       "two contacts) is passed on: the quantity is nan when its plateau holds one.",
       "steady-extract"};
+  app.footer(
+      "Examples:\n"
+      "  steady-extract run.h5 [more.h5 ...] > runs.tsv\n"
+      "  shear-sim ... --tsv | steady-extract -\n"
+      "  steady-extract --to-strain 4 run.h5     (as if the run had stopped at strain 4)\n");
   tools::add_version_flag(app);
   std::vector<std::string> inputs;
   double from_strain = std::nan("");
