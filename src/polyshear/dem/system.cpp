@@ -890,7 +890,9 @@ void System::rebuild_if_needed(bool force, bool moved) {
   // at 20000 grains, and the zero fills on one thread ~0.1 ms more; fifteenth session).
   const double two_xi = 2.0 * damping_ratio(params.en);
   const bool fr = frictional();
-  std::vector<double>& cn = rb_cn_;
+  // (c_n is made again for every pair, never carried over: it goes straight into pair_cn_, whose
+  // old values the merge does not read; a spare buffer for it cost 8 bytes per listed pair)
+  std::vector<double>& cn = pair_cn_;
   std::vector<double>& delta = rb_delta_;
   std::vector<double>& h = rb_h_;
   reserve_with_slack(cn, np), reserve_with_slack(delta, np), reserve_with_slack(pair_f_, 3 * np);
@@ -938,7 +940,6 @@ void System::rebuild_if_needed(bool force, bool moved) {
   });
   if (fr) hist_.swap(h);
   std::swap(pairs_, fresh);  // the old list's buffers are reused by the next rebuild
-  pair_cn_.swap(cn);
   pair_delta_.swap(delta);
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
   search_box_.clear();  // (made again from these references by the next partial rebuild)
@@ -1096,7 +1097,9 @@ void System::size_records(std::size_t n) {
   if (pack_.size() >= n) return;
   // Room for the ghosts that update_blocks adds (typically a few per cent of n), so that adding
   // them does not move n records to fresh memory (~2.6 ms of page faults at 20000 grains).
-  const std::size_t room = n + n / 4 + 64;
+  // (one thread has no ghosts: the slack of the other per-grain arrays, 128 bytes per grain
+  // fewer resident for every 4 grains)
+  const std::size_t room = threads_for(n) > 1 ? n + n / 4 + 64 : capacity_with_slack(n);
   if (pack_.capacity() < room) pack_.reserve(room), vel_.reserve(room);
   pack_.resize(n), vel_.resize(n);
 }
@@ -2247,6 +2250,32 @@ void System::load(std::istream& is) {
   warm_rebuild_buffers();
 }
 
+void System::set_threads(int t) {
+  threads = t;
+  warm_thread_buffers();
+}
+
+void System::warm_thread_buffers() {
+  // Two threads read a cross pair's j from its ghost (pair_jr_ per listed pair, the ghosts' records
+  // after the grains' in pack_ and vel_, n / 4 of room: size_records), which the first steps write
+  // with non-temporal stores. Two threads at 20000 grains, against the code before the warm-up,
+  // 8 paired rounds: 0.972 without it, 0.952 with it (seventeenth session). One thread needs
+  // neither: 8 bytes per listed pair and 32 per grain fewer resident (twenty-third session).
+  const std::size_t n = p.size();
+  if (n == 0 || threads_for(n) < 2) return;
+  const std::size_t np = std::max(rb_list_.size(), pairs_.size());
+  reserve_with_slack(pair_jr_, np);
+  const std::size_t keep = pair_jr_.size();
+  pair_jr_.resize(pair_jr_.capacity()), pair_jr_.resize(keep);
+  const std::size_t room = n + n / 4 + 64;
+  if (pack_.capacity() < room) {
+    pack_.reserve(room), vel_.reserve(room);
+    const std::size_t kp = pack_.size(), kv = vel_.size();
+    pack_.resize(pack_.capacity()), vel_.resize(vel_.capacity());
+    pack_.resize(kp), vel_.resize(kv);
+  }
+}
+
 void System::warm_rebuild_buffers() {
   // The memory a run's first rebuilds and steps would otherwise fault in, one fresh page at a time
   // (~8 us each on this VM): the spare list and the neighbour search's scratch (a throwaway
@@ -2272,16 +2301,14 @@ void System::warm_rebuild_buffers() {
     v.resize(v.capacity());
     v.resize(keep);
   };
-  touch(rb_cn_, np), touch(rb_delta_, np), touch(pair_cn_, np), touch(pair_delta_, np);
-  touch(pair_i_, np), touch(pair_jr_, np);
+  touch(rb_delta_, np), touch(pair_cn_, np), touch(pair_delta_, np);
+  touch(pair_i_, np);
   touch(pair_f_, 3 * np);
   if (frictional()) touch(rb_h_, 3 * np), touch(hist_, 3 * np);
-  // The records and their room for the ghosts of two threads (size_records: n / 4, which the
-  // first steps write with non-temporal stores). Two threads at 20000 grains, against the code
-  // before this function, 8 paired rounds: 0.972 without these lines, 0.952 with them; one
-  // thread keeps 32 bytes per grain more resident.
+  // The records (size_records) and, for two threads, the ghosts' memory (warm_thread_buffers).
   size_records(n);
   touch(pack_, pack_.capacity()), touch(vel_, vel_.capacity());
+  warm_thread_buffers();
   if (sort_every > 0 && n >= kSortMinGrains) {  // sort_storage's memory
     touch(sort_scratch_.key, n), touch(sort_scratch_.key2, n), touch(sort_scratch_.idx2, n);
     touch(sort_perm_, n), touch(sort_ns_, n), touch(sort_cyc_, n), touch(sort_seen_, n);

@@ -106,6 +106,9 @@ class System {
   /// build and the initial evaluation. The trajectory is bitwise the same for every value (every
   /// reduction runs in a fixed order). Not part of checkpoints.
   int threads = 1;
+  /// Sets `threads` and writes the memory two threads use before the first step (a page fault in
+  /// the timed steps costs ~8 us on this VM); the same trajectory as setting `threads`.
+  void set_threads(int t);
   /// Storage sorting (issue 4, docs/performance.md): at every sort_every-th Verlet-list rebuild
   /// (counting the first, in initialise(); 0: never) the grains are moved to the storage slots of
   /// spatial_order() (a Morton order of their positions), so that the pair and integrator loops
@@ -265,6 +268,9 @@ class System {
   /// Writes once every page of the memory the next rebuilds and steps will use (load() and
   /// initialise(); no state changes: system.cpp).
   void warm_rebuild_buffers();
+  /// The memory only two threads use (pair_jr_, the ghosts' records), written once before the first
+  /// step that needs it (warm_rebuild_buffers, set_threads); nothing when the system runs on one.
+  void warm_thread_buffers();
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
   /// The team of n threads (made on first use; copies of a System share it, so copies must not
@@ -293,7 +299,7 @@ class System {
   std::vector<double> pair_delta_;     // overlap per listed pair (0 when not touching)
   // The buffers of the list before the last (rebuild_if_needed builds into them and swaps).
   PairList rb_list_;
-  std::vector<double> rb_cn_, rb_h_, rb_delta_;
+  std::vector<double> rb_h_, rb_delta_;
   PairSearchScratch search_scratch_;  // the neighbour search's memory (build_pairs)
   // Scratch of partial_rebuild: the largest displacements, the fast grains, the new pairs.
   std::vector<std::pair<double, int>> pr_top_;

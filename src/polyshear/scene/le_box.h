@@ -110,7 +110,7 @@ class LeBox {
   /// RuntimeFailure on a blow-up.
   bool run(const RunHooks& hooks);
 
-  void set_threads(int t) { sys_.threads = t; }
+  void set_threads(int t) { sys_.set_threads(t); }
   const LeBoxConfig& config() const { return cfg_; }
   const dem::System& system() const { return sys_; }
   const rw::RunWriter& writer() const { return writer_; }

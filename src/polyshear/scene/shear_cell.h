@@ -181,7 +181,7 @@ class ShearCell {
   bool run(const RunHooks& hooks);
 
   /// Threads of the DEM loops (results do not depend on it); not part of checkpoints.
-  void set_threads(int t) { sys_.threads = t; }
+  void set_threads(int t) { sys_.set_threads(t); }
   const ShearCellConfig& config() const { return cfg_; }
   const dem::System& system() const { return sys_; }
   const rw::RunWriter& writer() const { return writer_; }
