@@ -249,6 +249,14 @@ TEST_SUITE("cli/shear-sim") {
     CHECK(r.status == 2);
     CHECK(r.err.find("measuring slab would be empty") != std::string::npos);
     CHECK(r.err.find("--margin") != std::string::npos);
+    // 160 grains of the D3 law on [3.16, 10] cm in the default 5 d_max box: compacted, they stand
+    // 0.097 m between the tooth tips, below 2 --margin = 0.196 m (the run used to find that after
+    // 527616 compaction steps and exit 1); at solid fraction 0.5 they would stand 0.136 m.
+    r = test::run(test::tool("gsd-gen") + " --dist D3 --eta 1 --dmin 0.0316 --dmax 0.1 -n 160 --seed 1 | " +
+                  test::tool("shear-sim") + " --diameters - --pressure 1000 --rate 1 --steps 50 --tsv");
+    CHECK(r.status == 2);
+    CHECK(r.err.find("160 grains") != std::string::npos);
+    CHECK(r.err.find("measuring slab would be empty") != std::string::npos);
     // A run that writes nothing is warned about.
     r = test::run(s.base + " --steps 20");
     CHECK(r.status == 0);
