@@ -8,8 +8,12 @@
 
 namespace polyshear::tools {
 
-inline void add_gsd_parameter_flags(CLI::App& app, gsd::GsdSpec& spec) {
-  app.add_option("--eta", spec.eta, "exponent of D1, D2, D3, in (0, 100]");
+/// sampled_only: the tool takes D1-D3 only as a sample (rcp-estimate), which --eta's help says.
+inline void add_gsd_parameter_flags(CLI::App& app, gsd::GsdSpec& spec, bool sampled_only = false) {
+  app.add_option("--eta", spec.eta,
+                 sampled_only ? "exponent of D1, D2, D3, in (0, 100]; those laws need a sample here: "
+                                "gsd-gen --dist D3 ... | rcp-estimate -"
+                              : "exponent of D1, D2, D3, in (0, 100]");
   app.add_option("--dmin", spec.dmin, "smallest diameter (m); truncation for lognormal/gamma");
   app.add_option("--dmax", spec.dmax, "largest diameter (m); truncation for lognormal/gamma");
   app.add_option("--diameter", spec.diameter, "mono: the diameter (m)");

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   auto* opt_dist = app.add_option("--dist", dist_name,
                                   "estimate for a law instead: lognormal, gamma, mono, bidisperse");
   opt_in->excludes(opt_dist);
-  tools::add_gsd_parameter_flags(app, spec);
+  tools::add_gsd_parameter_flags(app, spec, /*sampled_only=*/true);
   app.add_option("--rods", n_rods, "rods per repeat, in [100, 1e8]")->capture_default_str();
   app.add_option("--repeats", repeats, "independent rod samples, in [2, 1000]")->capture_default_str();
   app.add_option("--seed", seed, "random seed of the first repeat (repeat k uses seed + k)")
