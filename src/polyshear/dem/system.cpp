@@ -428,6 +428,18 @@ template <class V>
 void reserve_with_slack(V& v, std::size_t count) {
   if (v.capacity() < count) v.reserve(capacity_with_slack(count));
 }
+/// Room for m elements (reserve_with_slack), every page of it written once; the contents (the
+/// first size() elements) are kept (System::warm_rebuild_buffers, warm_thread_buffers).
+template <class V>
+void touch_pages(V& v, std::size_t m) {
+  const std::size_t keep = v.size();
+  reserve_with_slack(v, m);
+  v.resize(v.capacity());
+  v.resize(keep);
+}
+/// Records of n grains with the room for the ghosts that update_blocks adds with two threads
+/// (typically a few per cent of n).
+inline std::size_t records_with_ghosts(std::size_t n) { return n + n / 4 + 64; }
 }  // namespace
 
 void System::grow_search_box(std::size_t i) {
@@ -1099,7 +1111,7 @@ void System::size_records(std::size_t n) {
   // them does not move n records to fresh memory (~2.6 ms of page faults at 20000 grains).
   // (one thread has no ghosts: the slack of the other per-grain arrays, 128 bytes per grain
   // fewer resident for every 4 grains)
-  const std::size_t room = threads_for(n) > 1 ? n + n / 4 + 64 : capacity_with_slack(n);
+  const std::size_t room = threads_for(n) > 1 ? records_with_ghosts(n) : capacity_with_slack(n);
   if (pack_.capacity() < room) pack_.reserve(room), vel_.reserve(room);
   pack_.resize(n), vel_.resize(n);
 }
@@ -2263,16 +2275,11 @@ void System::warm_thread_buffers() {
   // neither: 8 bytes per listed pair and 32 per grain fewer resident (twenty-third session).
   const std::size_t n = p.size();
   if (n == 0 || threads_for(n) < 2) return;
-  const std::size_t np = std::max(rb_list_.size(), pairs_.size());
-  reserve_with_slack(pair_jr_, np);
-  const std::size_t keep = pair_jr_.size();
-  pair_jr_.resize(pair_jr_.capacity()), pair_jr_.resize(keep);
-  const std::size_t room = n + n / 4 + 64;
+  touch_pages(pair_jr_, std::max(rb_list_.size(), pairs_.size()));
+  const std::size_t room = records_with_ghosts(n);
   if (pack_.capacity() < room) {
-    pack_.reserve(room), vel_.reserve(room);
-    const std::size_t kp = pack_.size(), kv = vel_.size();
-    pack_.resize(pack_.capacity()), vel_.resize(vel_.capacity());
-    pack_.resize(kp), vel_.resize(kv);
+    pack_.reserve(room), vel_.reserve(room);  // (exactly the room, as size_records reserves it)
+    touch_pages(pack_, room), touch_pages(vel_, room);
   }
 }
 
@@ -2294,24 +2301,17 @@ void System::warm_rebuild_buffers() {
   reserve_with_slack(rb_list_.j, pairs_.size());
   build_pairs(p, box, skin, rb_list_, kThreadsMax, &serial, &search_scratch_);
   const std::size_t np = std::max(rb_list_.size(), pairs_.size());
-  // Room for m elements (with slack), every page of it written once; the contents are kept.
-  auto touch = [](auto& v, std::size_t m) {
-    const std::size_t keep = v.size();
-    reserve_with_slack(v, m);
-    v.resize(v.capacity());
-    v.resize(keep);
-  };
-  touch(rb_delta_, np), touch(pair_cn_, np), touch(pair_delta_, np);
-  touch(pair_i_, np);
-  touch(pair_f_, 3 * np);
-  if (frictional()) touch(rb_h_, 3 * np), touch(hist_, 3 * np);
+  touch_pages(rb_delta_, np), touch_pages(pair_cn_, np), touch_pages(pair_delta_, np);
+  touch_pages(pair_i_, np);
+  touch_pages(pair_f_, 3 * np);
+  if (frictional()) touch_pages(rb_h_, 3 * np), touch_pages(hist_, 3 * np);
   // The records (size_records) and, for two threads, the ghosts' memory (warm_thread_buffers).
   size_records(n);
-  touch(pack_, pack_.capacity()), touch(vel_, vel_.capacity());
+  touch_pages(pack_, pack_.capacity()), touch_pages(vel_, vel_.capacity());
   warm_thread_buffers();
   if (sort_every > 0 && n >= kSortMinGrains) {  // sort_storage's memory
-    touch(sort_scratch_.key, n), touch(sort_scratch_.key2, n), touch(sort_scratch_.idx2, n);
-    touch(sort_perm_, n), touch(sort_ns_, n), touch(sort_cyc_, n), touch(sort_seen_, n);
+    touch_pages(sort_scratch_.key, n), touch_pages(sort_scratch_.key2, n), touch_pages(sort_scratch_.idx2, n);
+    touch_pages(sort_perm_, n), touch_pages(sort_ns_, n), touch_pages(sort_cyc_, n), touch_pages(sort_seen_, n);
   }
 }
 
