@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   auto* opt_dist = app.add_option("--dist", dist_name,
                                   "estimate for a law instead: lognormal, gamma, mono, bidisperse");
   opt_in->excludes(opt_dist);
-  tools::add_gsd_parameter_flags(app, spec, /*sampled_only=*/true);
+  const std::vector<CLI::Option*> law_options = tools::add_gsd_parameter_flags(app, spec, /*sampled_only=*/true);
   app.add_option("--rods", n_rods, "rods per repeat, in [100, 1e8]")->capture_default_str();
   app.add_option("--repeats", repeats, "independent rod samples, in [2, 1000]")->capture_default_str();
   app.add_option("--seed", seed, "random seed of the first repeat (repeat k uses seed + k)")
@@ -111,9 +111,8 @@ int main(int argc, char** argv) {
         throw UsageError("give a diameters table (or '-' for stdin), or --dist with its parameters");
       // (a table's diameters are used as they are: a law's parameter would be silently ignored)
       std::string law_flags;
-      for (const char* f : {"--eta", "--dmin", "--dmax", "--diameter", "--d-small", "--d-large",
-                            "--number-frac-large", "--volume-frac-large", "--mean", "--cv"})
-        if (app.count(f) > 0) law_flags += (law_flags.empty() ? "" : ", ") + std::string(f);
+      for (const CLI::Option* o : law_options)
+        if (o->count() > 0) law_flags += (law_flags.empty() ? "" : ", ") + o->get_name();
       if (!law_flags.empty())
         throw UsageError(law_flags + ": parameters of a law, only with --dist (the table " + input +
                          " gives the diameters)");

@@ -331,16 +331,16 @@ void ShearCell::build() {
   // very frictional spheres is ~0.55; shear only dilates it later, which widens the slab), the
   // grains must stand higher than 2 --margin between the tooth tips (the grains in the tooth
   // valleys only lower them). Refused now rather than after the compaction.
-  constexpr double kLoosest = 0.5;
+  constexpr double kLoosest = 0.5, kTypical = 0.64;  // (kTypical: the advice's solid fraction)
   const double loose_gap = vs / (kLoosest * cfg_.lx * cfg_.ly);
   if (!(loose_gap > 2 * cfg_.margin))
     throw UsageError("--diameters, --lx, --ly, --margin: " + std::to_string(d.size()) + " grains of solid volume " +
                      num(vs) + " m^3 stand at most " + num(loose_gap) + " m high over the " + num(cfg_.lx) + " x " +
-                     num(cfg_.ly) + " m^2 box (at solid fraction 0.5), not more than 2 --margin = " +
+                     num(cfg_.ly) + " m^2 box (at solid fraction " + num(kLoosest) + "), not more than 2 --margin = " +
                      num(2 * cfg_.margin) + " m: the measuring slab would be empty; use more grains (about " +
                      std::to_string(static_cast<long long>(std::ceil(static_cast<double>(d.size()) * (2 * cfg_.margin + 2 * d_max_) /
-                                                                      (loose_gap * kLoosest / 0.64)))) +
-                     " for a slab of 2 d_max at solid fraction 0.64), a smaller box or a smaller --margin");
+                                                                      (loose_gap * kLoosest / kTypical)))) +
+                     " for a slab of 2 d_max at solid fraction " + num(kTypical) + "), a smaller box or a smaller --margin");
   sys_.walls.clear();
   sys_.walls.push_back(dem::Wall::sawtooth(0.0, +1, tl, h, n_teeth_, cfg_.tooth_apex));
   sys_.walls.push_back(dem::Wall::sawtooth(h + col + h, -1, tl, h, n_teeth_, cfg_.tooth_apex));
