@@ -324,6 +324,56 @@ TEST_SUITE("unit/dem") {
 }
 
 TEST_SUITE("unit/dem") {
+  TEST_CASE("contact_pieces: the pieces, in order, are contacts(); none is larger than asked") {
+    auto same = [](const ContactSet& a, const ContactSet& b) {
+      return a.i == b.i && a.j == b.j && a.wall == b.wall && a.fx == b.fx && a.fy == b.fy &&
+             a.fz == b.fz && a.lx == b.lx && a.ly == b.ly && a.lz == b.lz && a.overlap == b.overlap;
+    };
+    auto append = [](ContactSet& a, const ContactSet& b) {
+      a.i.insert(a.i.end(), b.i.begin(), b.i.end()), a.j.insert(a.j.end(), b.j.begin(), b.j.end());
+      a.wall.insert(a.wall.end(), b.wall.begin(), b.wall.end());
+      for (auto [x, y] : {std::pair{&a.fx, &b.fx}, {&a.fy, &b.fy}, {&a.fz, &b.fz}, {&a.lx, &b.lx},
+                          {&a.ly, &b.ly}, {&a.lz, &b.lz}, {&a.overlap, &b.overlap}})
+        x->insert(x->end(), y->begin(), y->end());
+    };
+    // A dense gas (many grain contacts) and a column between two plates (wall contacts last).
+    System g = gas(1000, 0.002, 0.004, 0.45, 0.5, 0.3, 5);
+    g.run(400);
+    System c;
+    {
+      const double r = 0.005, delta = 1e-5;
+      c.box = Box{0.03, 0.03, 1.0, false};
+      c.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.3};
+      c.walls.push_back(Wall::plane(0.0, +1));
+      c.walls.push_back(Wall::plane(4 * r - 3 * delta, -1));
+      c.p.add(0.01, 0.01, r - delta, r, 2500);
+      c.p.add(0.01, 0.01, 3 * r - 2 * delta, r, 2500);
+      c.dt = 1e-6, c.skin = 1e-4;
+      c.initialise();
+    }
+    for (const System* s : {&g, &c}) {
+      const ContactSet all = s->contacts();
+      const System::ContactCount n = s->contact_count();
+      CHECK(n.pairs + n.walls == all.size());
+      CHECK(n.walls == static_cast<std::size_t>(std::count_if(all.wall.begin(), all.wall.end(), [](int w) { return w >= 0; })));
+      REQUIRE(all.size() >= (s == &g ? 30u : 3u));
+      for (std::size_t piece : {std::size_t(1), std::size_t(2), std::size_t(7), all.size() - 1, all.size(), 4 * all.size()}) {
+        CAPTURE(piece);
+        ContactSet buf, joined;
+        std::size_t calls = 0, largest = 0;
+        s->contact_pieces(buf, piece, [&](const ContactSet& q) {
+          ++calls, largest = std::max(largest, q.size());
+          append(joined, q);
+        });
+        CHECK(same(joined, all));
+        CHECK(largest <= piece);
+        CHECK(calls == (all.size() + piece - 1) / piece);
+      }
+      ContactSet buf;
+      CHECK_THROWS(s->contact_pieces(buf, 0, [](const ContactSet&) {}));
+    }
+  }
+
   TEST_CASE("energy balance: kinetic + elastic + dissipated is conserved (dashpots and sliding)") {
     for (double mu : {0.0, 0.3}) {
       CAPTURE(mu);

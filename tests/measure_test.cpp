@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "polyshear/core/rng.h"
@@ -479,6 +480,66 @@ TEST_SUITE("unit/measure") {
     CHECK_THROWS_AS(measure_all(p.view(), Contacts{}.view(), s, 0.0, 0), std::invalid_argument);
     p.vz.push_back(0);
     CHECK_THROWS_AS(measure_all(p.view(), Contacts{}.view(), s, 0.0, 4), std::invalid_argument);
+  }
+
+  TEST_CASE("ContactSums: a contact list in pieces of any size gives the bits of one view") {
+    // The loaded lattice with random (non-round) forces, so that a change of summation order
+    // would show in the last bits; separated pairs mixed in.
+    Lattice L(3, 3, 4, 1.0, 0.52, 2.0, 0.3, 0.7, 0.4);
+    Rng rng(7);
+    for (std::size_t k = 0; k < L.c.i.size(); ++k) {
+      L.c.fx[k] *= 1 + 0.3 * rng.uniform(), L.c.fy[k] += 0.1 * rng.uniform() - 0.05;
+      L.c.fz[k] *= 1 + 0.3 * rng.uniform(), L.c.lz[k] *= 1 + 0.01 * rng.uniform();
+      if (k % 7 == 3) L.c.ov[k] = -0.01;
+    }
+    const Slab s{0.7, 3.1, L.lx, L.ly};
+    const ParticleView pv = L.p.view();
+    for (bool walls : {true, false}) {
+      CAPTURE(walls);
+      const Observables one = measure_all(pv, L.c.view(walls), s, 0.0, 3);
+      const std::size_t m = L.c.i.size();
+      for (std::size_t piece : {std::size_t(1), std::size_t(2), std::size_t(5), m - 1, m}) {
+        CAPTURE(piece);
+        ContactSums sums(pv, s, walls);
+        const ContactView all = L.c.view(walls);
+        for (std::size_t a = 0; a < m; a += piece) {
+          const std::size_t b = std::min(m, a + piece);
+          ContactView v{all.i.subspan(a, b - a),  all.j.subspan(a, b - a),  all.fx.subspan(a, b - a),
+                        all.fy.subspan(a, b - a), all.fz.subspan(a, b - a), all.lx.subspan(a, b - a),
+                        all.ly.subspan(a, b - a), all.lz.subspan(a, b - a), all.overlap.subspan(a, b - a)};
+          if (walls) v.wall_id = all.wall_id.subspan(a, b - a);
+          sums.add(v);
+        }
+        CHECK(sums.size() == m);
+        const Observables o = measure_all(pv, sums, s, 0.0, 3);
+        CHECK(o.sigma_contact == one.sigma_contact);
+        CHECK(o.n_contacts_slab == one.n_contacts_slab);
+        CHECK(o.max_overlap == one.max_overlap);
+        CHECK(o.contacts.histogram == one.contacts.histogram);
+        CHECK(o.contacts.Z_c == one.contacts.Z_c);
+        CHECK(o.contacts.d_ac == one.contacts.d_ac);
+        if (walls) {
+          CHECK(o.walls.force_bottom == one.walls.force_bottom);
+          CHECK(o.walls.force_top == one.walls.force_top);
+          const WallLoads direct = wall_loads(L.c.view(true), L.lx, L.ly);
+          CHECK(o.walls.force_top == direct.force_top);
+          CHECK(o.walls.force_top[2] > 0);
+        } else {
+          CHECK(std::isnan(o.walls.sigma_n_top));
+        }
+      }
+    }
+    // The error names a contact by its place in the whole list.
+    Contacts bad;
+    bad.add(0, 1, {0, 0, 0}, {0, 0, 1}, 1e-3);
+    bad.add(0, 999, {0, 0, 0}, {0, 0, 1}, 1e-3);
+    ContactSums sums(pv, s, false);
+    sums.add(L.c.view(false));
+    CHECK_THROWS_WITH(sums.add(bad.view(false)),
+                      ("measure_all: contact " + std::to_string(L.c.i.size() + 1) + ": j out of range [-1, N)").c_str());
+    // With walls, a piece without wall ids is refused.
+    ContactSums with_walls(pv, s, true);
+    CHECK_THROWS_AS(with_walls.add(L.c.view(false)), std::invalid_argument);
   }
 
   TEST_CASE("scalar series names and values line up, contract names first") {

@@ -32,9 +32,8 @@ extern "C" void on_signal(int s) { g_signal = s; }
 
 /// Contacts per particle: 2 per grain-grain contact plus 1 per wall contact, over the grains.
 double contacts_per_particle(const dem::System& sys) {
-  const dem::ContactSet c = sys.contacts();
-  double n = 0;
-  for (std::size_t k = 0; k < c.size(); ++k) n += c.j[k] >= 0 ? 2 : 1;
+  const dem::System::ContactCount c = sys.contact_count();
+  const double n = 2 * double(c.pairs) + double(c.walls);
   return n / std::max<double>(1, double(sys.p.size()));
 }
 

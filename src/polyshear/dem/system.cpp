@@ -13,9 +13,11 @@
 #include <exception>
 #include <functional>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 #include <type_traits>
 
@@ -893,22 +895,22 @@ void System::rebuild_if_needed(bool force, bool moved) {
   reserve_with_slack(fresh.j, pairs_.size());  // size hint for build_pairs
   build_pairs(p, box, skin, fresh, nt, tm ? &team_run : nullptr, &search_scratch_);
   const std::size_t np = fresh.size();
-  // Every per-pair array of the new list in one pass on the team (each thread over the pairs of
-  // its grains): c_n (pair_damping, with xi(e_n) computed once), a zero force, and with a
-  // frictional law the tangential history and the overlap of the pairs present in both lists
-  // (zero for the others; the pair loop relies on "overlap 0 implies zero history"). The force
-  // goes into pair_f_ itself (its old values are not read again), the history into the buffer of
-  // the list before the last (rb_h_, held: a fresh one cost ~0.5 ms of page faults per rebuild
-  // at 20000 grains, and the zero fills on one thread ~0.1 ms more; fifteenth session).
+  // Every per-pair array of the new list, in two passes on the team (each thread over the pairs
+  // of its grains), with no spare per-pair buffer (twenty-fourth session: 32 bytes per listed
+  // pair fewer resident, the same values). The first pass carries over, with a frictional law,
+  // the tangential history and the overlap of the pairs present in both lists (zero for the
+  // others; the pair loop relies on "overlap 0 implies zero history"): the history into
+  // pair_f_'s buffer and the overlap into pair_cn_'s, whose old values are not read again (the
+  // forces are written by the step before any read, c_n is made again for every pair). The
+  // buffers then trade places, and the second pass writes c_n (pair_damping, with xi(e_n)
+  // computed once) and a zero force into the old overlap's and the old history's buffers. (The
+  // spare buffers were held so that a rebuild did not fault in fresh memory: ~0.5 ms per
+  // rebuild at 20000 grains, fifteenth session; the trade keeps that.)
   const double two_xi = 2.0 * damping_ratio(params.en);
   const bool fr = frictional();
-  // (c_n is made again for every pair, never carried over: it goes straight into pair_cn_, whose
-  // old values the merge does not read; a spare buffer for it cost 8 bytes per listed pair)
-  std::vector<double>& cn = pair_cn_;
-  std::vector<double>& delta = rb_delta_;
-  std::vector<double>& h = rb_h_;
-  reserve_with_slack(cn, np), reserve_with_slack(delta, np), reserve_with_slack(pair_f_, 3 * np);
-  cn.resize(np), delta.resize(np), pair_f_.resize(3 * np);  // (every entry is written below)
+  std::vector<double>& delta = pair_cn_;
+  std::vector<double>& h = pair_f_;
+  reserve_with_slack(delta, np), delta.resize(np);  // (every entry is written below)
   if (fr) reserve_with_slack(h, 3 * np), h.resize(3 * np);
   // Where a pair's history comes from: the old rows of the same slots (rows sorted by j: a merge),
   // or after a storage sort those of the old slots: new pair (i, j) is old pair (from[i],
@@ -918,7 +920,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
   enum class Carry { kNone, kSameSlots, kOldSlots };
   const Carry carry = !fr || hist_.empty() ? Carry::kNone : (!sorted ? Carry::kSameSlots : Carry::kOldSlots);
   for_grains([&](std::size_t i0, std::size_t i1) {
-    double *const CN = cn.data(), *const DE = delta.data(), *const F = pair_f_.data(), *const H = h.data();
+    double *const DE = delta.data(), *const H = h.data();
     const int* const OS = pairs_.start.data();
     const int* const OJ = pairs_.j.data();
     for (std::size_t i = i0; i < i1; ++i) {
@@ -928,8 +930,7 @@ void System::rebuild_if_needed(bool force, bool moved) {
       for (int kk = fresh.start[i]; kk < fresh.start[i + 1]; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
         const int j = fresh.j[k];
-        CN[k] = pair_damping(i, static_cast<std::size_t>(j), two_xi);
-        DE[k] = 0, F[3 * k] = F[3 * k + 1] = F[3 * k + 2] = 0;
+        DE[k] = 0;
         if (!fr) continue;
         H[3 * k] = H[3 * k + 1] = H[3 * k + 2] = 0;
         int src = -1;  // the pair's index in the old list
@@ -950,9 +951,22 @@ void System::rebuild_if_needed(bool force, bool moved) {
       }
     }
   });
-  if (fr) hist_.swap(h);
+  pair_delta_.swap(pair_cn_);  // pair_cn_: the old overlaps' buffer
+  if (fr) hist_.swap(pair_f_);  // pair_f_: the old history's buffer
   std::swap(pairs_, fresh);  // the old list's buffers are reused by the next rebuild
-  pair_delta_.swap(delta);
+  reserve_with_slack(pair_cn_, np), reserve_with_slack(pair_f_, 3 * np);
+  pair_cn_.resize(np), pair_f_.resize(3 * np);
+  for_grains([&](std::size_t i0, std::size_t i1) {
+    double *const CN = pair_cn_.data(), *const F = pair_f_.data();
+    const int* const S = pairs_.start.data();
+    const int* const J = pairs_.j.data();
+    for (std::size_t i = i0; i < i1; ++i)
+      for (int kk = S[i]; kk < S[i + 1]; ++kk) {
+        const auto k = static_cast<std::size_t>(kk);
+        CN[k] = pair_damping(i, static_cast<std::size_t>(J[k]), two_xi);
+        F[3 * k] = F[3 * k + 1] = F[3 * k + 2] = 0;
+      }
+  });
   x_ref_ = p.x, y_ref_ = p.y, z_ref_ = p.z;
   search_box_.clear();  // (made again from these references by the next partial rebuild)
   box.image_travel = 0, box.le_strain = 0;
@@ -2156,17 +2170,33 @@ void System::run(std::int64_t k) {
   else run_impl(FrictionlessLaw(params), k);
 }
 
-ContactSet System::contacts() const {
-  ContactSet s;
+System::ContactCount System::contact_count() const {
+  ContactCount c;
+  for (const double d : pair_delta_) c.pairs += d > 0 ? 1 : 0;
+  c.walls = wall_contacts_.size();
+  return c;
+}
+
+void System::contact_pieces(ContactSet& s, std::size_t piece,
+                            const std::function<void(const ContactSet&)>& f) const {
+  if (piece < 1) throw std::invalid_argument("contact_pieces: piece must be >= 1");
   const std::size_t n = p.size();
-  // Sized once (grown by push_back, the ten vectors cost ~150 page faults per call at 20000
-  // grains, ~1 ms: fifteenth session).
-  std::size_t m = wall_contacts_.size();
-  for (const double d : pair_delta_) m += d > 0 ? 1 : 0;
-  for (auto* v : {&s.i, &s.j, &s.wall}) v->reserve(m);
-  for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.overlap}) v->reserve(m);
+  auto clear = [&] {
+    for (auto* v : {&s.i, &s.j, &s.wall}) v->clear();
+    for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.overlap}) v->clear();
+  };
+  clear();
+  {
+    // Sized once (grown by push_back, the ten vectors of a whole set cost ~150 page faults per
+    // call at 20000 grains, ~1 ms: fifteenth session).
+    const ContactCount cc = contact_count();
+    const std::size_t m = std::min(piece, cc.pairs + cc.walls);
+    for (auto* v : {&s.i, &s.j, &s.wall}) v->reserve(m);
+    for (auto* v : {&s.fx, &s.fy, &s.fz, &s.lx, &s.ly, &s.lz, &s.overlap}) v->reserve(m);
+  }
   auto push = [&](int i, int j, int w, double fx, double fy, double fz, double lx, double ly,
                   double lz, double d) {
+    if (s.size() == piece) f(s), clear();
     s.i.push_back(i), s.j.push_back(j), s.wall.push_back(w);
     s.fx.push_back(fx), s.fy.push_back(fy), s.fz.push_back(fz);
     s.lx.push_back(lx), s.ly.push_back(ly), s.lz.push_back(lz), s.overlap.push_back(d);
@@ -2182,6 +2212,12 @@ ContactSet System::contacts() const {
            pair_delta_[k]);
     }
   for (const auto& w : wall_contacts_) push(w.i, -1, w.wall, w.fx, w.fy, w.fz, w.lx, w.ly, w.lz, w.delta);
+  if (s.size() > 0) f(s);
+}
+
+ContactSet System::contacts() const {
+  ContactSet s;
+  contact_pieces(s, std::numeric_limits<std::size_t>::max(), [](const ContactSet&) {});
   return s;
 }
 
@@ -2301,10 +2337,10 @@ void System::warm_rebuild_buffers() {
   reserve_with_slack(rb_list_.j, pairs_.size());
   build_pairs(p, box, skin, rb_list_, kThreadsMax, &serial, &search_scratch_);
   const std::size_t np = std::max(rb_list_.size(), pairs_.size());
-  touch_pages(rb_delta_, np), touch_pages(pair_cn_, np), touch_pages(pair_delta_, np);
+  touch_pages(pair_cn_, np), touch_pages(pair_delta_, np);
   touch_pages(pair_i_, np);
   touch_pages(pair_f_, 3 * np);
-  if (frictional()) touch_pages(rb_h_, 3 * np), touch_pages(hist_, 3 * np);
+  if (frictional()) touch_pages(hist_, 3 * np);
   // The records (size_records) and, for two threads, the ghosts' memory (warm_thread_buffers).
   size_records(n);
   touch_pages(pack_, pack_.capacity()), touch_pages(vel_, vel_.capacity());

@@ -9,6 +9,7 @@
 /// give bitwise-identical trajectories on any thread count.
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -190,6 +191,20 @@ class System {
 
   /// Active contacts of the current state (pairs in list order, then wall contacts).
   ContactSet contacts() const;
+  /// The contacts of contacts(), in the same order, handed to f in consecutive pieces of at most
+  /// `piece` (>= 1) contacts, each in `buf` (cleared before each piece; it holds the last one on
+  /// return). A measurement that sums over the contacts (measure::ContactSums) then holds one
+  /// piece instead of the whole set: ~68 bytes per contact, ~175 per grain of a dense
+  /// monodisperse packing, which every output row took and gave back (twenty-fourth session).
+  void contact_pieces(ContactSet& buf, std::size_t piece,
+                      const std::function<void(const ContactSet&)>& f) const;
+  /// The contacts' pieces for the measurements (contact_pieces): ~70 KB.
+  static constexpr std::size_t kContactPiece = 1024;
+  /// How many grain pairs and wall contacts touch (the sizes of contacts()).
+  struct ContactCount {
+    std::size_t pairs = 0, walls = 0;
+  };
+  ContactCount contact_count() const;
   /// Kinetic energy, translational + rotational (J).
   double kinetic_energy() const;
   /// Elastic energy stored in the normal and tangential springs of active contacts (J).
@@ -297,9 +312,9 @@ class System {
   /// 0, the only ones contacts() exports) are made again by the last step, and no step reads them.
   std::vector<double> pair_f_;
   std::vector<double> pair_delta_;     // overlap per listed pair (0 when not touching)
-  // The buffers of the list before the last (rebuild_if_needed builds into them and swaps).
+  // The buffers of the list before the last (rebuild_if_needed builds into them and swaps; the
+  // per-pair arrays trade buffers among themselves instead, twenty-fourth session).
   PairList rb_list_;
-  std::vector<double> rb_h_, rb_delta_;
   PairSearchScratch search_scratch_;  // the neighbour search's memory (build_pairs)
   // Scratch of partial_rebuild: the largest displacements, the fast grains, the new pairs.
   std::vector<std::pair<double, int>> pr_top_;

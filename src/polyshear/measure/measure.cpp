@@ -23,11 +23,12 @@ bool active(const ContactView& c, std::size_t k) { return c.overlap[k] > 0; }
 
 double sphere_volume(double r) { return 4.0 / 3.0 * kPi * r * r * r; }
 
-void check_lengths(const ParticleView& p, const ContactView& c, const Slab& s, int n_bins) {
+auto need(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("measure_all: " + what);
+}
+
+void check_particles(const ParticleView& p, const Slab& s, int n_bins) {
   const std::size_t n = p.size();
-  auto need = [](bool ok, const std::string& what) {
-    if (!ok) throw std::invalid_argument("measure_all: " + what);
-  };
   need(p.y.size() == n && p.z.size() == n && p.vx.size() == n && p.vy.size() == n &&
            p.vz.size() == n && p.radius.size() == n && p.mass.size() == n,
        "particle views must all have length N = " + std::to_string(n));
@@ -35,23 +36,50 @@ void check_lengths(const ParticleView& p, const ContactView& c, const Slab& s, i
   need(no_omega || (p.wx.size() == n && p.wy.size() == n && p.wz.size() == n),
        "omega views must be empty or all of length N");
   need(p.inertia.empty() || p.inertia.size() == n, "inertia must be empty or of length N");
-  const std::size_t m = c.size();
-  need(c.j.size() == m && c.fx.size() == m && c.fy.size() == m && c.fz.size() == m &&
-           c.lx.size() == m && c.ly.size() == m && c.lz.size() == m && c.overlap.size() == m,
-       "contact views must all have length C = " + std::to_string(m));
-  need(c.wall_id.empty() || c.wall_id.size() == m, "wall_id must be empty or of length C");
-  // (The messages are made only for a failing contact: made for every contact, they were most of
-  // an output row's measurement, ~1 ms per row at 13000 contacts; seventeenth session.)
-  for (std::size_t k = 0; k < m; ++k) {
-    if (!(c.i[k] >= 0 && static_cast<std::size_t>(c.i[k]) < n))
-      need(false, "contact " + std::to_string(k) + ": i out of range [0, N)");
-    if (!(c.j[k] >= -1 && (c.j[k] < 0 || static_cast<std::size_t>(c.j[k]) < n)))
-      need(false, "contact " + std::to_string(k) + ": j out of range [-1, N)");
-  }
   need(std::isfinite(s.z_lo) && std::isfinite(s.z_hi) && s.z_hi > s.z_lo,
        "slab needs finite z_lo < z_hi");
   need(s.lx > 0 && s.ly > 0, "slab needs lx > 0 and ly > 0");
   need(n_bins >= 1, "n_profile_bins must be >= 1");
+}
+
+// The contacts of one piece, numbered from `first` in the messages.
+void check_contacts(std::size_t n, const ContactView& c, bool walls, std::size_t first) {
+  const std::size_t m = c.size();
+  need(c.j.size() == m && c.fx.size() == m && c.fy.size() == m && c.fz.size() == m &&
+           c.lx.size() == m && c.ly.size() == m && c.lz.size() == m && c.overlap.size() == m,
+       "contact views must all have length C = " + std::to_string(m));
+  need(walls ? c.wall_id.size() == m : (c.wall_id.empty() || c.wall_id.size() == m),
+       walls ? "wall_id must be of length C" : "wall_id must be empty or of length C");
+  // (The messages are made only for a failing contact: made for every contact, they were most of
+  // an output row's measurement, ~1 ms per row at 13000 contacts; seventeenth session.)
+  for (std::size_t k = 0; k < m; ++k) {
+    if (!(c.i[k] >= 0 && static_cast<std::size_t>(c.i[k]) < n))
+      need(false, "contact " + std::to_string(first + k) + ": i out of range [0, N)");
+    if (!(c.j[k] >= -1 && (c.j[k] < 0 || static_cast<std::size_t>(c.j[k]) < n)))
+      need(false, "contact " + std::to_string(first + k) + ": j out of range [-1, N)");
+  }
+}
+
+// One wall contact's force on the plates (wall_loads, ContactSums).
+void add_wall_term(const ContactView& c, std::size_t k, std::array<double, 3>& bottom,
+                   std::array<double, 3>& top) {
+  auto* F = c.wall_id[k] == 0 ? &bottom : c.wall_id[k] == 1 ? &top : nullptr;
+  if (!F) return;
+  (*F)[0] -= c.fx[k];
+  (*F)[1] -= c.fy[k];
+  (*F)[2] -= c.fz[k];
+}
+
+WallLoads finish_wall_loads(const std::array<double, 3>& bottom, const std::array<double, 3>& top,
+                            double lx, double ly) {
+  WallLoads w;
+  w.force_bottom = bottom, w.force_top = top;
+  const double A = lx * ly;
+  w.sigma_n_bottom = -w.force_bottom[2] / A;
+  w.sigma_n_top = w.force_top[2] / A;
+  w.tau_bottom = w.force_bottom[0] / A;
+  w.tau_top = -w.force_top[0] / A;
+  return w;
 }
 
 }  // namespace
@@ -87,24 +115,10 @@ double solid_fraction(const ParticleView& p, const Slab& s) {
 
 Tensor3 contact_stress(const ParticleView& p, const ContactView& c, const Slab& s,
                        double* weight_sum) {
-  Tensor3 t{};
-  double wsum = 0;
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    if (!active(c, k)) continue;
-    const double w =
-        segment_fraction_in_slab(p.z[static_cast<std::size_t>(c.i[k])], c.lz[k], s.z_lo, s.z_hi);
-    if (w == 0.0) continue;
-    wsum += w;
-    const double f[3] = {c.fx[k], c.fy[k], c.fz[k]};
-    const double l[3] = {c.lx[k], c.ly[k], c.lz[k]};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) t[a][b] -= w * f[a] * l[b];
-  }
-  const double V = s.volume();
-  for (auto& row : t)
-    for (double& x : row) x /= V;
-  if (weight_sum) *weight_sum = wsum;
-  return t;
+  ContactSums sums(p, s, false);
+  sums.add(c);
+  if (weight_sum) *weight_sum = sums.weight_sum();
+  return sums.stress();
 }
 
 // ---- velocity profile and fluctuations -------------------------------------------------------
@@ -216,12 +230,88 @@ Fluctuations velocity_fluctuations(const ParticleView& p, const Slab& s,
 // ---- contacts, energies, walls ----------------------------------------------------------------
 
 ContactStats contact_statistics(const ParticleView& p, const ContactView& c, const Slab& s) {
-  std::vector<int> nc(p.size(), 0);
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    if (!active(c, k)) continue;
-    ++nc[static_cast<std::size_t>(c.i[k])];
-    if (c.j[k] >= 0) ++nc[static_cast<std::size_t>(c.j[k])];
+  ContactSums sums(p, s, false);
+  sums.add(c);
+  return sums.statistics();
+}
+
+double kinetic_energy(const ParticleView& p, double* rot) {
+  double trans = 0, r = 0;
+  const bool omega = !p.wx.empty();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    trans += 0.5 * p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
+    if (omega) {
+      const double I =
+          p.inertia.empty() ? 0.4 * p.mass[k] * p.radius[k] * p.radius[k] : p.inertia[k];
+      r += 0.5 * I * (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]);
+    }
   }
+  if (rot) *rot = r;
+  return trans + r;
+}
+
+double max_relative_overlap(const ParticleView& p, const ContactView& c) {
+  // (Any slab: the overlaps do not depend on it.)
+  const Slab s{0.0, 1.0, 1.0, 1.0};
+  ContactSums sums(p, s, false);
+  sums.add(c);
+  return sums.max_overlap();
+}
+
+WallLoads wall_loads(const ContactView& c, double lx, double ly) {
+  std::array<double, 3> bottom{}, top{};
+  for (std::size_t k = 0; k < c.size() && k < c.wall_id.size(); ++k)
+    if (active(c, k)) add_wall_term(c, k, bottom, top);
+  return finish_wall_loads(bottom, top, lx, ly);
+}
+
+// ---- contact sums -----------------------------------------------------------------------------
+
+ContactSums::ContactSums(const ParticleView& p, const Slab& s, bool walls)
+    : p_(p), s_(s), walls_(walls), nc_(p.size(), 0) {}
+
+void ContactSums::add(const ContactView& c) {
+  check_contacts(p_.size(), c, walls_, seen_);
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const auto i = static_cast<std::size_t>(c.i[k]);
+    double d = 2.0 * p_.radius[i];
+    if (c.j[k] >= 0) d = std::min(d, 2.0 * p_.radius[static_cast<std::size_t>(c.j[k])]);
+    max_overlap_ = std::max(max_overlap_, c.overlap[k] / d);
+    if (!active(c, k)) continue;
+    ++nc_[i];
+    if (c.j[k] >= 0) ++nc_[static_cast<std::size_t>(c.j[k])];
+    if (walls_) add_wall_term(c, k, force_bottom_, force_top_);
+    const double w = segment_fraction_in_slab(p_.z[i], c.lz[k], s_.z_lo, s_.z_hi);
+    if (w == 0.0) continue;
+    wsum_ += w;
+    const double f[3] = {c.fx[k], c.fy[k], c.fz[k]};
+    const double l[3] = {c.lx[k], c.ly[k], c.lz[k]};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) t_[a][b] -= w * f[a] * l[b];
+  }
+  seen_ += c.size();
+}
+
+Tensor3 ContactSums::stress() const {
+  Tensor3 t = t_;
+  const double V = s_.volume();
+  for (auto& row : t)
+    for (double& x : row) x /= V;
+  return t;
+}
+
+WallLoads ContactSums::walls() const {
+  if (walls_) return finish_wall_loads(force_bottom_, force_top_, s_.lx, s_.ly);
+  WallLoads w;
+  w.force_bottom = w.force_top = {kNaN, kNaN, kNaN};
+  w.sigma_n_bottom = w.sigma_n_top = w.tau_bottom = w.tau_top = kNaN;
+  return w;
+}
+
+ContactStats ContactSums::statistics() const {
+  const ParticleView& p = p_;
+  const Slab& s = s_;
+  const std::vector<int>& nc = nc_;
   ContactStats st;
   double sum_nc = 0, sum_dnc = 0, vol = 0, vol01 = 0, sum_nc2 = 0, n2 = 0;
   int max_nc = 0;
@@ -251,64 +341,30 @@ ContactStats contact_statistics(const ParticleView& p, const ContactView& c, con
   return st;
 }
 
-double kinetic_energy(const ParticleView& p, double* rot) {
-  double trans = 0, r = 0;
-  const bool omega = !p.wx.empty();
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    trans += 0.5 * p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
-    if (omega) {
-      const double I =
-          p.inertia.empty() ? 0.4 * p.mass[k] * p.radius[k] * p.radius[k] : p.inertia[k];
-      r += 0.5 * I * (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]);
-    }
-  }
-  if (rot) *rot = r;
-  return trans + r;
-}
-
-double max_relative_overlap(const ParticleView& p, const ContactView& c) {
-  double m = 0;
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    double d = 2.0 * p.radius[static_cast<std::size_t>(c.i[k])];
-    if (c.j[k] >= 0) d = std::min(d, 2.0 * p.radius[static_cast<std::size_t>(c.j[k])]);
-    m = std::max(m, c.overlap[k] / d);
-  }
-  return m;
-}
-
-WallLoads wall_loads(const ContactView& c, double lx, double ly) {
-  WallLoads w;
-  for (std::size_t k = 0; k < c.size() && k < c.wall_id.size(); ++k) {
-    if (!active(c, k)) continue;
-    auto* F = c.wall_id[k] == 0 ? &w.force_bottom : c.wall_id[k] == 1 ? &w.force_top : nullptr;
-    if (!F) continue;
-    (*F)[0] -= c.fx[k];
-    (*F)[1] -= c.fy[k];
-    (*F)[2] -= c.fz[k];
-  }
-  const double A = lx * ly;
-  w.sigma_n_bottom = -w.force_bottom[2] / A;
-  w.sigma_n_top = w.force_top[2] / A;
-  w.tau_bottom = w.force_bottom[0] / A;
-  w.tau_top = -w.force_top[0] / A;
-  return w;
-}
-
 // ---- everything -------------------------------------------------------------------------------
 
 Observables measure_all(const ParticleView& p, const ContactView& c, const Slab& s,
                         double shear_rate_hint, int n_profile_bins) {
-  check_lengths(p, c, s, n_profile_bins);
+  check_particles(p, s, n_profile_bins);
+  ContactSums sums(p, s, !c.wall_id.empty());
+  sums.add(c);
+  return measure_all(p, sums, s, shear_rate_hint, n_profile_bins);
+}
+
+Observables measure_all(const ParticleView& p, const ContactSums& c, const Slab& s,
+                        double shear_rate_hint, int n_profile_bins) {
+  check_particles(p, s, n_profile_bins);
   Observables o;
   o.slab_volume = s.volume();
   o.slab_z_lo = s.z_lo;
   o.slab_z_hi = s.z_hi;
   o.phi_s = solid_fraction(p, s);
-  o.sigma_contact = contact_stress(p, c, s, &o.n_contacts_slab);
+  o.sigma_contact = c.stress();
+  o.n_contacts_slab = c.weight_sum();
   o.tau = -o.sigma_contact[0][2];
   o.sigma_n = o.sigma_contact[2][2];
   o.mu_eff = o.tau / o.sigma_n;
-  o.contacts = contact_statistics(p, c, s);
+  o.contacts = c.statistics();
   o.profile = velocity_profile(p, s, n_profile_bins);
   double g = shear_rate_hint;
   if (!std::isfinite(g)) g = std::isfinite(o.profile.slope) ? o.profile.slope : 0.0;
@@ -316,13 +372,8 @@ Observables measure_all(const ParticleView& p, const ContactView& c, const Slab&
   o.T_g = fl.T_g;
   o.sigma_kinetic = fl.sigma_kinetic;
   o.kinetic_energy = kinetic_energy(p, &o.kinetic_energy_rot);
-  o.max_overlap = max_relative_overlap(p, c);
-  if (c.wall_id.empty()) {
-    o.walls.force_bottom = o.walls.force_top = {kNaN, kNaN, kNaN};
-    o.walls.sigma_n_bottom = o.walls.sigma_n_top = o.walls.tau_bottom = o.walls.tau_top = kNaN;
-  } else {
-    o.walls = wall_loads(c, s.lx, s.ly);
-  }
+  o.max_overlap = c.max_overlap();
+  o.walls = c.walls();
   return o;
 }
 

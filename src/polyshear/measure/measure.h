@@ -173,6 +173,43 @@ double max_relative_overlap(const ParticleView& p, const ContactView& c);
 /// Requires c.wall_id to be non-empty.
 WallLoads wall_loads(const ContactView& c, double lx, double ly);
 
+/// The contact parts of measure_all (the contact stress and its slab weights, the contact numbers
+/// of the particles, the largest relative overlap, the wall loads) summed over a contact list
+/// handed over in consecutive pieces, so that a caller need not hold the whole list at once (a
+/// dense packing's whole list is ~68 bytes per contact, ~175 per grain: more than the
+/// simulation's own per-pair memory; System::contact_pieces, twenty-fourth session). The same
+/// sums in the same order as one ContactView of all the pieces: the same bits.
+class ContactSums {
+ public:
+  /// p and s must outlive the sums. walls: the pieces carry wall_id (each of length C) and the
+  /// wall loads are summed; otherwise wall_id is ignored and walls() is NaN.
+  ContactSums(const ParticleView& p, const Slab& s, bool walls);
+  /// Adds the next piece. Throws std::invalid_argument for inconsistent lengths or an index out
+  /// of range (numbered over all the pieces), as measure_all does.
+  void add(const ContactView& piece);
+  /// Contact stress tensor (Pa) of contact_stress() and the sum of the slab weights w_c.
+  Tensor3 stress() const;
+  double weight_sum() const { return wsum_; }
+  ContactStats statistics() const;                   ///< contact_statistics()
+  double max_overlap() const { return max_overlap_; }  ///< max_relative_overlap()
+  WallLoads walls() const;                           ///< wall_loads(), NaN without walls
+  std::size_t size() const { return seen_; }         ///< contacts added so far
+
+ private:
+  const ParticleView& p_;
+  const Slab& s_;
+  bool walls_;
+  std::size_t seen_ = 0;
+  Tensor3 t_{};
+  double wsum_ = 0, max_overlap_ = 0;
+  std::vector<int> nc_;
+  std::array<double, 3> force_bottom_{}, force_top_{};
+};
+
+/// measure_all with the contacts already summed (ContactSums over the pieces of the list).
+Observables measure_all(const ParticleView& p, const ContactSums& c, const Slab& s,
+                        double shear_rate_hint, int n_profile_bins);
+
 /// Every observable at once. shear_rate_hint: the imposed dvx/dz (1/s), used as the gradient
 /// inside each profile bin for T_g and the kinetic stress; pass NaN to use the measured slope
 /// instead. n_profile_bins >= 1. Throws std::invalid_argument for inconsistent view lengths, an

@@ -106,29 +106,32 @@ double compression_side(double s, double l0, double l1, double phi, int stages) 
 
 msr::Observables le_observables(const dem::System& sys, double rate, int n_bins) {
   const auto& p = sys.p;
-  const dem::ContactSet cs = sys.contacts();
   msr::ParticleView pv;
   pv.x = p.x, pv.y = p.y, pv.z = p.z, pv.vx = p.vx, pv.vy = p.vy, pv.vz = p.vz;
   pv.radius = p.radius, pv.mass = p.mass, pv.wx = p.wx, pv.wy = p.wy, pv.wz = p.wz;
-  msr::ContactView cv;
-  cv.i = cs.i, cv.j = cs.j, cv.fx = cs.fx, cv.fy = cs.fy, cv.fz = cs.fz;
-  cv.lx = cs.lx, cv.ly = cs.ly, cv.lz = cs.lz, cv.overlap = cs.overlap;
   const msr::Slab s{0.0, sys.box.lz, sys.box.lx, sys.box.ly};
-  msr::Observables o = msr::measure_all(pv, cv, s, rate, n_bins);
-  // Whole periodic box: every contact counts fully and every grain is inside.
+  // The contacts piece by piece (System::contact_pieces): the slab's sums and, whole periodic
+  // box, every contact counting fully, the box's contact stress.
   const double V = s.volume();
+  msr::ContactSums sums(pv, s, false);
+  msr::Tensor3 sc{};
+  double nc = 0;
+  dem::ContactSet piece;
+  sys.contact_pieces(piece, dem::System::kContactPiece, [&](const dem::ContactSet& cs) {
+    sums.add(contact_view(cs, false));
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      if (!(cs.overlap[k] > 0)) continue;
+      const double f[3] = {cs.fx[k], cs.fy[k], cs.fz[k]}, l[3] = {cs.lx[k], cs.ly[k], cs.lz[k]};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) sc[a][b] -= f[a] * l[b] / V;
+      nc += 1;
+    }
+  });
+  msr::Observables o = msr::measure_all(pv, sums, s, rate, n_bins);
+  // Whole periodic box: every grain is inside.
   double vs = 0;
   for (std::size_t i = 0; i < p.size(); ++i) vs += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
   o.phi_s = vs / V;
-  msr::Tensor3 sc{};
-  double nc = 0;
-  for (std::size_t k = 0; k < cs.size(); ++k) {
-    if (!(cs.overlap[k] > 0)) continue;
-    const double f[3] = {cs.fx[k], cs.fy[k], cs.fz[k]}, l[3] = {cs.lx[k], cs.ly[k], cs.lz[k]};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) sc[a][b] -= f[a] * l[b] / V;
-    nc += 1;
-  }
   o.sigma_contact = sc;
   o.n_contacts_slab = nc;
   o.tau = -sc[0][2];
@@ -339,10 +342,12 @@ void LeBox::control_pressure() {
   // sigma_zz of the box (contact + kinetic relative to the affine profile), then a first-order
   // relaxation of lz towards the target (relative step capped at 1e-3).
   const auto& p = sys_.p;
-  const dem::ContactSet cs = sys_.contacts();
   const double V = sys_.box.lx * sys_.box.ly * sys_.box.lz;
   double s = 0;
-  for (std::size_t k = 0; k < cs.size(); ++k) s -= cs.fz[k] * cs.lz[k];
+  dem::ContactSet piece;
+  sys_.contact_pieces(piece, dem::System::kContactPiece, [&](const dem::ContactSet& cs) {
+    for (std::size_t k = 0; k < cs.size(); ++k) s -= cs.fz[k] * cs.lz[k];
+  });
   for (std::size_t i = 0; i < p.size(); ++i) s += p.mass[i] * p.vz[i] * p.vz[i];
   s /= V;
   const double tau_p = kBarostatStrain / cfg_.rate;

@@ -592,16 +592,16 @@ void ShearCell::update_slip_factor() {
 
 void ShearCell::output_row() {
   const auto& p = sys_.p;
-  const dem::ContactSet cs = sys_.contacts();
-  std::vector<int> wall_id(cs.wall);
   msr::ParticleView pv;
   pv.x = p.x, pv.y = p.y, pv.z = p.z, pv.vx = p.vx, pv.vy = p.vy, pv.vz = p.vz;
   pv.radius = p.radius, pv.mass = p.mass, pv.wx = p.wx, pv.wy = p.wy, pv.wz = p.wz;
-  msr::ContactView cv;
-  cv.i = cs.i, cv.j = cs.j, cv.fx = cs.fx, cv.fy = cs.fy, cv.fz = cs.fz;
-  cv.lx = cs.lx, cv.ly = cs.ly, cv.lz = cs.lz, cv.overlap = cs.overlap, cv.wall_id = wall_id;
   const msr::Slab s = slab();
-  const msr::Observables o = msr::measure_all(pv, cv, s, cfg_.rate, n_bins_);
+  // The contacts piece by piece (System::contact_pieces), with their walls as wall_id.
+  msr::ContactSums sums(pv, s, true);
+  dem::ContactSet piece;
+  sys_.contact_pieces(piece, dem::System::kContactPiece,
+                      [&](const dem::ContactSet& cs) { sums.add(contact_view(cs, true)); });
+  const msr::Observables o = msr::measure_all(pv, sums, s, cfg_.rate, n_bins_);
   if (writer_.n_rows() == 0) {
     writer_.set_vx_profile_z(o.profile.z_centre, "bin centre height z (m) at the first output");
   }
