@@ -153,6 +153,44 @@ TEST_SUITE("unit/dem") {
     }
   }
 
+  TEST_CASE("test 4: hierarchical grid in small periodic boxes (2 to 6 cells of the largest level per side) finds exactly the brute-force pairs") {
+    // In a box of 3 cells per side (e.g. 1000 grains of the 10:1 benchmark mix), the z range of
+    // some large grains covers every layer of their level and that of others does not; the rule
+    // that decides which of two same-level grains lists their pair must not depend on that (it
+    // did: a 1000-grain Lees-Edwards preparation lost a touching pair of large grains, which then
+    // passed through each other; twenty-fourth session).
+    Rng rng(11);
+    int boxes = 0;
+    for (double cells : {2.05, 2.5, 2.99, 3.0, 3.3, 3.7, 3.99, 4.0, 4.4, 4.9, 5.0, 5.6, 6.2}) {
+      for (int rep = 0; rep < 6; ++rep) {
+        const double rmax = 0.05, skin = rep % 2 ? 0.001 : 0.0;
+        const double L = cells * (2 * rmax + skin);
+        Particles p;
+        const int n = static_cast<int>((150 + 40 * rep) * std::pow(cells / 3, 3));
+        for (int i = 0; i < n; ++i) {
+          // radii in [0.1, 1] r_max, number pdf ~ r^-2 (the benchmark's D3 law): every level
+          const double r = 0.1 * rmax / (1 - 0.9 * rng.uniform());
+          p.add(rng.uniform() * L, rng.uniform() * L, rng.uniform() * L, std::min(r, rmax), 2500);
+        }
+        p.add(0.5 * L, 0.5 * L, 0.5 * L, rmax, 2500);  // the largest radius, always
+        for (bool le : {false, true}) {
+          Box box{L, L, L, true};
+          if (le) box.lees_edwards = true, box.le_offset = rng.uniform() * L;
+          PairList a, b;
+          build_pairs(p, box, skin, a);
+          build_pairs_brute_force(p, box, skin, b);
+          CAPTURE(cells);
+          CAPTURE(rep);
+          CAPTURE(le);
+          CHECK(a.size() > 10);
+          CHECK(as_pairs(a) == as_pairs(b));
+          ++boxes;
+        }
+      }
+    }
+    CHECK(boxes == 13 * 6 * 2);
+  }
+
   TEST_CASE("test 4: the local tooth search finds exactly the brute-force wall contacts") {
     Rng rng(5);
     const double lx = 0.1;

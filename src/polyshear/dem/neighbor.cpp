@@ -344,9 +344,13 @@ void build_pairs(const Particles& p, const Box& box, double skin, PairList& out,
       // layers of the grid cells, with the image: cz + k nz against i's own layer), and within
       // a layer from the lower index, so the layers below i's are skipped (half the same-level
       // candidates; twelfth session). The rule is antisymmetric: j within the cut-off sees i
-      // at the opposite layer offset, each range covering the other's cell. When the z range
-      // covers every layer (each cell visited once, without its image), by index alone.
-      const bool by_layer = L == li && !(box.periodic_z && all_z);
+      // at the opposite layer offset, each range covering the other's cell. In a periodic grid
+      // of at most 4 layers, by index alone: there the z range of some grains covers every layer
+      // (each cell visited once, without its image) and that of others does not, and the two
+      // rules mixed lost the pairs that each grain left to the other (a 1000-grain Lees-Edwards
+      // box of the 10:1 mix, 3 layers at its top level; twenty-fourth session). With 5 layers or
+      // more no range covers them all: R <= 2 r_max(L) + skin <= the layer width, up to 1e-9.
+      const bool by_layer = L == li && !(box.periodic_z && g.nz <= 4);
       const int own_layer = static_cast<int>(cell_of[i] / (static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny)));
       for (int q = qa; q <= qb; ++q) {
         int cz = q, k = 0;  // the layer's cell and its image (q = cz + k nz)
