@@ -14,7 +14,7 @@
 # Usage: bench/memory.sh WORKDIR [SHEAR_SIM]
 #   WORKDIR holds the packings run-bench.sh prepares (e.g. `BIN=build/bin WORKLOADS="poly-le
 #   mono-le" LAMMPS=0 NS="1000 5000 20000" THREADS=1 REPS=1 bench/run-bench.sh WORKDIR`).
-# Environment: WORKLOADS ["poly-le mono-le"], NS ["1000 5000 20000"], THREADS ["1 2"], REPS [3].
+# Environment: WORKLOADS ["poly-le mono-le"], NS ["1000 5000 20000"], THREADS ["1 2"], REPS [5].
 set -euo pipefail
 
 usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
@@ -27,7 +27,7 @@ SIM=${2:-build/bin/shear-sim}
 WORKLOADS=${WORKLOADS:-poly-le mono-le}
 NS=${NS:-1000 5000 20000}
 THREADS=${THREADS:-1 2}
-REPS=${REPS:-3}
+REPS=${REPS:-5}
 TIME=/usr/bin/time
 [ -x "$TIME" ] || { echo "memory: /usr/bin/time is required (apt-get install time)" >&2; exit 2; }
 [ -x "$SIM" ] || { echo "memory: no shear-sim at $SIM" >&2; exit 2; }

@@ -788,6 +788,58 @@ TEST_SUITE("unit/dem") {
     CHECK(s.box.le_velocity * s.time > s.box.lx);
   }
 
+  TEST_CASE("partial rebuilds: a slow grain through z = 0 / lz is still found by the fast grains' search (Lees-Edwards)") {
+    // 256 equal grains (r = 1 mm) at rest on a lattice of 5 mm in a Lees-Edwards box of 40 x 40 x
+    // 20 mm with a fixed image offset of 17.5 mm. Slot 0 (A), in the bottom layer with the other
+    // grains of its search chunk (slots 0-63), sits 30 um above z = 0 and drifts down slowly
+    // (never among the grains a partial rebuild refreshes); it crosses z = 0 after ~700 steps and
+    // re-enters at the top, shifted by the offset, and the drift moves its list reference there.
+    // A fast grain F rises towards that point and meets A after ~1100 steps; every partial
+    // rebuild refreshes F and searches its pairs, which must include A once within reach. (Before
+    // the drift grew the chunk's search box to the moved reference, F's search never found A:
+    // the box was the one made at the first partial rebuild, at the bottom; a 1000-grain run of
+    // the 3:1 mix lost a touching pair this way; twenty-fourth session.)
+    const double r = 0.001, a = 0.005, L = 8 * a, H = 4 * a;
+    System s;
+    s.box = Box{L, L, H, true};
+    s.box.lees_edwards = true;
+    s.box.le_offset = 3.5 * a;
+    s.params = ContactParams{1e4, 0.5, 2.0 / 7.0, 0.5};
+    const double m = 2500 * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    s.dt = 0.02 * contact_time(s.params.kn, 0.5 * m, s.params.en);
+    s.skin = 0.2 * r;
+    for (int iz = 0; iz < 4; ++iz)
+      for (int iy = 0; iy < 8; ++iy)
+        for (int ix = 0; ix < 8; ++ix) {
+          const bool grain_a = ix == 0 && iy == 0 && iz == 0;
+          s.p.add((ix + 0.5) * a, (iy + 0.5) * a, grain_a ? 3e-5 : (iz + 0.5) * a, r, 2500);
+        }
+    s.p.vz[0] = -3e-5 / 1e-3;  // A: through z = 0 after 1 ms
+    // F: under A's point of re-entry (x + offset, between two lattice columns), rising at 2 m/s
+    // (one skin in ~70 steps), 3 mm from touching A once A is at the top.
+    const double xf = 0.5 * a + 3.5 * a, zf = H - 5e-3;
+    s.p.add(xf, 0.5 * a, zf, r, 2500);
+    s.p.vz.back() = 2.0;
+    s.initialise();
+    const std::size_t f = s.p.size() - 1;
+    bool covered = true, met = false, crossed = false;
+    int checked = 0;
+    for (int k = 0; k < 1500 && covered; ++k) {
+      const auto part = s.partial_rebuilds, full = s.rebuilds;
+      s.step();
+      crossed = crossed || s.p.z[0] > 0.5 * H;
+      double dx = s.p.x[0] - s.p.x[f], dy = s.p.y[0] - s.p.y[f], dz = s.p.z[0] - s.p.z[f];
+      s.box.minimum_image(dx, dy, dz);
+      met = met || std::sqrt(dx * dx + dy * dy + dz * dz) < 2 * r;
+      REQUIRE(s.rebuilds == full);  // (every list failure is a partial rebuild's)
+      if (s.partial_rebuilds != part) covered = list_covers(s), ++checked;
+    }
+    CHECK(crossed);
+    CHECK(met);
+    CHECK(covered);
+    CHECK(checked > 10);
+  }
+
   TEST_CASE("partial rebuilds: more than 32 fast grains at once give the bits of full rebuilds (Lees-Edwards)") {
     // sheared_gas with every fifth grain fast (60 grains, in directions that differ): a partial
     // rebuild must refresh about all of them at once. With a cap of 32 that is not possible and

@@ -1896,6 +1896,11 @@ void System::step_impl(const Law& law, bool drift_done, bool fuse_next) {
             double xr = XR[i] - k * (bx.le_offset - strain * lz);
             Box::wrap1(xr, lx);
             XR[i] = xr, ZR[i] -= k * lz;
+            // The partial rebuilds' search finds a reference only inside its chunk's box: grown
+            // to the moved one (a chunk of 64 slots lies in one thread's rows). Without it, a
+            // fast grain's search missed a grain that had crossed z since the boxes were made:
+            // a touching pair never listed (twenty-fourth session).
+            if (!search_box_.empty()) grow_search_box(i);
           }
         } else {
           bx.wrap(x, y, z);
@@ -2311,6 +2316,12 @@ void System::warm_thread_buffers() {
   // neither: 8 bytes per listed pair and 32 per grain fewer resident (twenty-third session).
   const std::size_t n = p.size();
   if (n == 0 || threads_for(n) < 2) return;
+  // (and the search's part of the second thread, when the search was warmed for one: the pair
+  // vector of one thread's part given back first, so that the two halves can take its memory)
+  if (search_scratch_.found.size() < static_cast<std::size_t>(kThreadsMax)) {
+    for (auto& v : search_scratch_.found) std::vector<std::pair<int, int>>().swap(v);
+    warm_search(kThreadsMax);
+  }
   touch_pages(pair_jr_, std::max(rb_list_.size(), pairs_.size()));
   const std::size_t room = records_with_ghosts(n);
   if (pack_.capacity() < room) {
@@ -2319,23 +2330,28 @@ void System::warm_thread_buffers() {
   }
 }
 
+void System::warm_search(int parts) {
+  const TeamRun serial = [parts](const std::function<void(std::size_t)>& job) {
+    for (std::size_t t = 0; t < static_cast<std::size_t>(parts); ++t) job(t);
+  };
+  reserve_with_slack(rb_list_.j, pairs_.size());
+  build_pairs(p, box, skin, rb_list_, parts, &serial, &search_scratch_);
+}
+
 void System::warm_rebuild_buffers() {
   // The memory a run's first rebuilds and steps would otherwise fault in, one fresh page at a time
   // (~8 us each on this VM): the spare list and the neighbour search's scratch (a throwaway
-  // build of the list into them, with the per-thread parts of kThreadsMax threads run one after
-  // the other: the same memory a threaded build uses), the spare per-pair arrays, and the slack
-  // of every per-pair and per-record array. A run loaded from a checkpoint paid ~800 faults at its
+  // build of the list into them, with the per-thread parts of the step's threads run one after
+  // the other: the same memory a build on them uses; a second thread's part is warmed by
+  // warm_thread_buffers, twenty-fourth session: on one thread it had held ~10 bytes per listed
+  // pair that no build used), the slack of every per-pair and per-record array. A run loaded from a checkpoint paid ~800 faults at its
   // first full rebuild at 20000 grains (~6 ms; ~6000 at 1e5); it now pays them here, once, before
   // its first step (seventeenth session, docs/performance.md). No state changes: the spare
   // list's contents and the arrays' values beyond their sizes are not read before they are
   // written again.
   const std::size_t n = p.size();
   if (n == 0) return;
-  const TeamRun serial = [](const std::function<void(std::size_t)>& job) {
-    for (std::size_t t = 0; t < static_cast<std::size_t>(kThreadsMax); ++t) job(t);
-  };
-  reserve_with_slack(rb_list_.j, pairs_.size());
-  build_pairs(p, box, skin, rb_list_, kThreadsMax, &serial, &search_scratch_);
+  warm_search(threads_for(n));
   const std::size_t np = std::max(rb_list_.size(), pairs_.size());
   touch_pages(pair_cn_, np), touch_pages(pair_delta_, np);
   touch_pages(pair_i_, np);

@@ -286,6 +286,9 @@ class System {
   /// The memory only two threads use (pair_jr_, the ghosts' records), written once before the first
   /// step that needs it (warm_rebuild_buffers, set_threads); nothing when the system runs on one.
   void warm_thread_buffers();
+  /// A throwaway build of the list into the spare list with `parts` parts of the search run one
+  /// after the other (the memory a build on that many threads uses).
+  void warm_search(int parts);
   bool refresh_wall_candidates();
   int threads_for(std::size_t n) const;
   /// The team of n threads (made on first use; copies of a System share it, so copies must not
@@ -328,8 +331,9 @@ class System {
   std::vector<std::size_t> pr_at_;  // the insertion points of pr_add_ in the list
   // partial_rebuild's search: per chunk of kSearchChunk slots, the bounding box of the list
   // references (x, y, z: lo, hi) and the largest radius; made by the first partial rebuild after
-  // a full build or a load, grown by every refreshed reference. (The drift's Lees-Edwards wrap
-  // moves references by lz in z, periodic, and in x, which the search does not bound there.)
+  // a full build or a load, grown by every refreshed reference and by every reference that the
+  // drift's Lees-Edwards wrap moves (by lz in z and by the offset of the last full build's
+  // images in x).
   static constexpr std::size_t kSearchChunk = 64;
   std::vector<double> search_box_;
   void refresh_search_boxes();
