@@ -118,6 +118,10 @@ set_tests_properties(slow PROPERTIES TIMEOUT 900)
 # `cmake --build build --target neighbor-bench`).
 add_executable(neighbor-bench EXCLUDE_FROM_ALL bench/neighbor-bench.cpp)
 target_link_libraries(neighbor-bench PRIVATE polyshear_core)
+# validation/list-check: the Verlet list against brute force through a whole run of a scene
+# (validation/run-list-check.sh; `cmake --build build --target list-check`).
+add_executable(list-check EXCLUDE_FROM_ALL validation/list-check.cpp)
+target_link_libraries(list-check PRIVATE polyshear_core)
 # bench/core-latency: how far apart the two CPUs are for shared data (bench/threads.sh prints it;
 # `cmake --build build --target core-latency`).
 add_executable(core-latency EXCLUDE_FROM_ALL bench/core-latency.cpp)
