@@ -406,7 +406,7 @@ void System::initialise() {
   else compute_forces(FrictionlessLaw(params));
   dissipated = d0, wall_work = w0;  // the initial evaluation is not a step
   if (!failure_.empty()) throw RuntimeFailure("initial state: " + failure_);
-  warm_rebuild_buffers();
+  warm_ = false;  // (warm_rebuild_buffers before the first step: run())
 }
 
 namespace {
@@ -2171,6 +2171,11 @@ void System::run_impl(const Law& law, std::int64_t k) {
 }
 
 void System::run(std::int64_t k) {
+  // The memory of the rebuilds and the records written once, before the first step, for the
+  // thread count of that step (at the load, a run that then set two threads had reallocated the
+  // records for the ghosts and kept the one-thread ones as holes in the heap: ~130 bytes per
+  // grain of peak RSS; twenty-fourth session).
+  if (!warm_) warm_rebuild_buffers(), warm_ = true;
   if (frictional()) run_impl(FrictionalLaw(params), k);
   else run_impl(FrictionlessLaw(params), k);
 }
@@ -2300,12 +2305,14 @@ void System::load(std::istream& is) {
   wall_cand_valid_ = false;
   blk_threads_ = -1;
   search_box_.clear();
-  warm_rebuild_buffers();
+  warm_ = false;  // (warm_rebuild_buffers before the first step: run())
 }
 
 void System::set_threads(int t) {
   threads = t;
-  warm_thread_buffers();
+  // The warm-up for t threads now (before a tool starts its clocks), or the second thread's part.
+  if (!warm_) warm_rebuild_buffers(), warm_ = true;
+  else warm_thread_buffers();
 }
 
 void System::warm_thread_buffers() {

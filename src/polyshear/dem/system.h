@@ -280,9 +280,11 @@ class System {
     return two_xi * std::sqrt(m_eff * params.kn);
   }
   void check_state() const;
-  /// Writes once every page of the memory the next rebuilds and steps will use (load() and
-  /// initialise(); no state changes: system.cpp).
+  /// Writes once every page of the memory the next rebuilds and steps will use, for the thread
+  /// count of the steps (set_threads, or the first run() after load() or initialise(); no state
+  /// changes: system.cpp).
   void warm_rebuild_buffers();
+  bool warm_ = false;  // warm_rebuild_buffers done since the last load() or initialise()
   /// The memory only two threads use (pair_jr_, the ghosts' records), written once before the first
   /// step that needs it (warm_rebuild_buffers, set_threads); nothing when the system runs on one.
   void warm_thread_buffers();
