@@ -45,8 +45,9 @@ for n in 500 1000; do
   run "le2-d10-$n" le "$(gen d10-$n 0.1 $n 2)" --threads 2
   run "le2-d3-$n" le "$(gen d3-$n 0.03 $n 3)" --threads 2
 done
+# (the cell of 1000 grains of the 10:1 mix has no measuring slab between its 10 cm teeth)
+run "cell-d10-2000" cell "$(gen d10-2000 0.1 2000 2)" --every 50 --strain 0.5
 for n in 1000 2000; do
-  run "cell-d10-$n" cell "$(gen d10-$n 0.1 $n 2)" --every 50 --strain 0.5
   run "cell-d3-$n" cell "$(gen d3-$n 0.03 $n 3)" --every 50 --strain 0.5
 done
 if [ ${#failed[@]} -gt 0 ]; then
