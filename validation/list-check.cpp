@@ -124,7 +124,16 @@ int main(int argc, char** argv) {
   if (d.size() < 2) return usage("DIAMETERS: fewer than 2 grains in " + std::string(argv[2]));
   bool ok = true;
   long calls = 0;
-  scene::RunHooks hooks;
+  // The scene on `threads` threads, the list checked after every `every`-th run of its steps.
+  auto run_checked = [&](auto& sc) {
+    sc.set_threads(threads);
+    scene::RunHooks hooks;
+    hooks.stop_requested = [&] {
+      if (++calls % every == 0) ok = list_holds_contacts(sc.system());
+      return !ok;
+    };
+    sc.run(hooks);
+  };
   try {
     if (scene == "le" || scene == "lep") {
       scene::LeBoxConfig c;
@@ -132,22 +141,12 @@ int main(int argc, char** argv) {
       c.phi = scene == "lep" ? 0.64 : 0.658, c.strain = strain, c.seed = 1;
       if (scene == "lep") c.pressure = 1e4;
       scene::LeBox box(c);
-      box.set_threads(threads);
-      hooks.stop_requested = [&] {
-        if (++calls % every == 0) ok = list_holds_contacts(box.system());
-        return !ok;
-      };
-      box.run(hooks);
+      run_checked(box);
     } else {
       scene::ShearCellConfig c;
       c.diameters = d, c.pressure = 1000, c.rate = 0.5, c.strain = strain, c.mu = 0.3, c.seed = 1;
       scene::ShearCell cell(c);
-      cell.set_threads(threads);
-      hooks.stop_requested = [&] {
-        if (++calls % every == 0) ok = list_holds_contacts(cell.system());
-        return !ok;
-      };
-      cell.run(hooks);
+      run_checked(cell);
     }
   } catch (const UsageError& e) {
     return usage(e.what());
