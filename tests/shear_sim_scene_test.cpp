@@ -296,6 +296,21 @@ TEST_SUITE("unit/shear-sim") {
     CHECK(count(warnings(m), "static overlap") == 1);
     m.diameters.back() = 0.0215; // d_max/d_min = 1.19
     CHECK(count(warnings(m), "crystallise") == 1);
+    // A column that will probably leave no measuring slab: N grains of 1 cm in the default 5 x 5
+    // cm box (teeth and margin 1 cm) stand N pi d / (6 25 0.64) - d between the tooth tips at
+    // solid fraction 0.64, above 2 --margin for N >= 92; validate refuses only N <= 47 (solid
+    // fraction 0.5, empty valleys).
+    ShearCellConfig col;
+    col.pressure = 1000, col.kappa = 1e4, col.rate = 1, col.strain = 1;
+    const char* slab = "measuring slab will probably be empty";
+    col.diameters.assign(91, 0.01);
+    CHECK(count(warnings(col), slab) == 1);
+    CHECK_NOTHROW(validate(col));
+    col.diameters.assign(92, 0.01);
+    CHECK(count(warnings(col), slab) == 0);
+    col.diameters.assign(91, 0.01);
+    col.margin = 0.009;  // 2 --margin below the estimate 1.98 cm
+    CHECK(count(warnings(col), slab) == 0);
   }
 
   TEST_CASE("up-front refusal: omega above 0.05 d_max/d_min is refused, just below it runs") {

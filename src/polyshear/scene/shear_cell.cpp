@@ -139,6 +139,17 @@ std::vector<std::string> warnings(const ShearCellConfig &c) {
                   "I = 0.03: phi_s 0.593 -> 0.630, mu_eff ~10 % below the bulk rheology; docs/validation.md); "
                   "for monodisperse rheology use --scene le, or a size spread of >= 10 % (d_max/d_min >= 1.22 "
                   "did not order)");
+    // The column between the tooth tips after the compaction (the defaults of the constructor).
+    const double dm = *mx;
+    const double lx = std::isnan(c.lx) ? 5 * dm : c.lx, ly = std::isnan(c.ly) ? 5 * dm : c.ly;
+    const double h = std::isnan(c.tooth_height) ? dm : c.tooth_height, margin = std::isnan(c.margin) ? dm : c.margin;
+    const double gap = solid_volume(c.diameters) / (kWarnSlabSolidFraction * lx * ly) - h;
+    if (!(gap > 2 * margin))
+      w.push_back("--diameters, --lx, --ly, --margin: at solid fraction " + num(kWarnSlabSolidFraction) +
+                  " the grains would stand about " + num(gap) + " m high between the tooth tips after the "
+                  "compaction, not more than 2 --margin = " + num(2 * margin) + " m: the measuring slab "
+                  "will probably be empty and the run then stops when the compaction ends; use more "
+                  "grains, a smaller box or a smaller --margin");
   }
   return w;
 }

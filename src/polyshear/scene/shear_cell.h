@@ -132,9 +132,18 @@ inline constexpr double kWarnCollisionOmegaLargest = 0.0125;
 /// 1.0 orders within a few strains at I = 0.03, 1.22 does not; docs/validation.md).
 inline constexpr double kWarnNearMonodisperse = 1.2;
 
+/// Solid fraction of the compacted column at which the cell warns that its measuring slab will
+/// probably be empty: the grains at this fraction between the tooth tips, the tooth valleys
+/// filled at it too (validate refuses only what is empty even at solid fraction 0.5 with empty
+/// valleys). Measured: 1000 grains of the 10:1 mix (d in [1, 10] cm) in the default 50 x 50 cm
+/// box passed that check and stood 0.112 m high between the tips after the compaction, against
+/// 2 --margin = 0.2 m (twenty-fourth session); this estimate, 0.070 m, warns.
+inline constexpr double kWarnSlabSolidFraction = 0.64;
+
 /// Warnings for a valid configuration (one sentence each, naming the flags), for the tool to print
 /// on stderr: the collision number omega_L above kWarnCollisionOmegaLargest; pressure_warnings();
-/// a near-monodisperse GSD (d_max/d_min < kWarnNearMonodisperse), which crystallises in the cell.
+/// a near-monodisperse GSD (d_max/d_min < kWarnNearMonodisperse), which crystallises in the cell;
+/// a measuring slab that will probably be empty after the compaction (kWarnSlabSolidFraction).
 std::vector<std::string> warnings(const ShearCellConfig &c);
 /// The collision part of warnings() alone (omega_L above kWarnCollisionOmegaLargest; no
 /// geometry): what applies to any scene with these grains, rate and stiffness.
