@@ -7,7 +7,7 @@
 # (/usr/bin/time's %M, KiB). It prints two figures per grain:
 #   - over_help: (peak - peak of `shear-sim --help`) / N. Conservative: it also counts the fixed
 #     memory of any run that --help does not touch (code pages of the binary and its libraries,
-#     the library heaps made at start-up; ~0.8 MiB here), which is a larger share of small runs.
+#     the library heaps made at start-up; ~1 MiB here), which is a larger share of small runs.
 #   - marginal: (peak - peak at BASE_N) / (N - BASE_N), the memory that grows with the grains,
 #     BASE_N the smallest N of NS (the same workload, resumed the same way).
 #
@@ -17,7 +17,7 @@
 # Environment: WORKLOADS ["poly-le mono-le"], NS ["1000 5000 20000"], THREADS ["1 2"], REPS [5].
 set -euo pipefail
 
-usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; }
 case "${1:-}" in
   -h | --help) usage; exit 0 ;;
   "") usage >&2; exit 2 ;;

@@ -3,7 +3,7 @@
 # Lees-Edwards box (constant volume and with its barostat) and the sawtooth cell, on the
 # benchmark's 10:1 mix (d in [1, 10] cm, pdf ~ d^-2) and a 3:1 one (d in [1, 3] cm), in boxes of
 # 300 to 2000 grains, where a level of the neighbour grid has few cells per side and grains cross
-# the periodic boundaries often. Every check is O(N^2): about 30 minutes on two cores.
+# the periodic boundaries often. Every check is O(N^2): about 45 minutes on one core.
 #
 # Usage: validation/run-list-check.sh BUILD_DIR [OUT_DIR]
 #   BUILD_DIR: a CMake build directory (list-check is built there if missing).
@@ -11,8 +11,8 @@
 # Exit 0 when every case lists every overlapping pair; 1 otherwise (the failing cases named).
 set -euo pipefail
 case "${1:-}" in
-  -h | --help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-  "") sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
+  -h | --help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  "") sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2 ;;
 esac
 BUILD=$1
 OUT=${2:-$BUILD/list-check}
