@@ -181,8 +181,9 @@ WallLoads wall_loads(const ContactView& c, double lx, double ly);
 /// sums in the same order as one ContactView of all the pieces: the same bits.
 class ContactSums {
  public:
-  /// p and s must outlive the sums. walls: the pieces carry wall_id (each of length C) and the
-  /// wall loads are summed; otherwise wall_id is ignored and walls() is NaN.
+  /// (p's spans and s are copied; the arrays p views must outlive the sums.) walls: the pieces
+  /// carry wall_id (each of length C) and the wall loads are summed; otherwise wall_id is ignored
+  /// and walls() is NaN.
   ContactSums(const ParticleView& p, const Slab& s, bool walls);
   /// Adds the next piece. Throws std::invalid_argument for inconsistent lengths or an index out
   /// of range (numbered over all the pieces), as measure_all does.
@@ -196,8 +197,8 @@ class ContactSums {
   std::size_t size() const { return seen_; }         ///< contacts added so far
 
  private:
-  const ParticleView& p_;
-  const Slab& s_;
+  ParticleView p_;
+  Slab s_;
   bool walls_;
   std::size_t seen_ = 0;
   Tensor3 t_{};
