@@ -68,7 +68,7 @@ std::string write(const test::TempDir& d, const std::string& name, const std::st
 std::map<std::string, std::vector<std::string>> constants_of(const std::string& text) {
   std::istringstream in(text);
   io::Table t = io::read_tsv(in, "constants");
-  REQUIRE(t.columns == std::vector<std::string>{"name", "value", "err", "ci_low", "ci_high", "n", "group"});
+  REQUIRE(t.columns == std::vector<std::string>{"name", "value", "err", "ci_low", "ci_high", "n", "group", "fixed"});
   std::map<std::string, std::vector<std::string>> m;
   for (const auto& r : t.rows) m[r[0] + "|" + r[6]] = r;
   return m;

@@ -79,6 +79,30 @@ TEST_SUITE("unit/paper-check") {
     CHECK(v[5].verdict == "fixed in the fit (an input, not tested)");
   }
 
+  TEST_CASE("verdicts: the fixed column says which constants were held fixed, whatever their error") {
+    // A computed constant can have err = 0 and an empty interval (e.g. every bootstrap sample
+    // gave the same value); with the column it is tested as any other, and only fixed = 1 is an
+    // input. Without the column (files written before it), err = 0 with an empty interval is.
+    const std::string head = "name\tvalue\terr\tci_low\tci_high\tn\tgroup\tfixed\n";
+    const auto c = checks::read_constants(table(head + "I_g0\t4.5\t0\t4.5\t4.5\t12\t\t1\n"
+                                                       "beta\t0.087\t0\t0.087\t0.087\t12\t\t0\n"));
+    REQUIRE(c.size() == 2);
+    CHECK(c[0].held_fixed());
+    CHECK_FALSE(c[1].held_fixed());
+    const auto v = checks::compare_with_paper(table(kExpected), c);
+    REQUIRE(v.size() == 6);
+    CHECK(v[1].name == "beta");
+    CHECK(v[1].ok);
+    CHECK(v[1].verdict == "agrees (within 95% CI)");
+    CHECK(v[5].verdict == "fixed in the fit (an input, not tested)");
+    const auto old = checks::read_constants(table(kConstants));
+    CHECK(old[5].fixed == -1);
+    CHECK(old[5].held_fixed());
+    CHECK_FALSE(old[0].held_fixed());
+    CHECK_THROWS_WITH_AS(checks::read_constants(table(head + "beta\t0.1\t0.01\t0.08\t0.12\t12\t\tyes\n")),
+                         doctest::Contains("column 'fixed' = yes is not 0 or 1"), UsageError);
+  }
+
   TEST_CASE("regression: a constant moved beyond n sigma fails, noise within passes") {
     const auto ref = checks::read_constants(table(kConstants));
     auto now = ref;

@@ -27,6 +27,7 @@ std::vector<Constant> read_constants(const io::Table& t) {
              ce = t.require_column("err"), cl = t.require_column("ci_low"),
              ch = t.require_column("ci_high"), cc = t.require_column("n"),
              cg = t.require_column("group");
+  const int cf = t.find_column("fixed");  // (optional: files written before it have none)
   std::vector<Constant> out;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     const std::string at = t.source + ":" + std::to_string(t.line_of_row[r]) + ": ";
@@ -51,6 +52,11 @@ std::vector<Constant> read_constants(const io::Table& t) {
     if (c.ci_low > c.ci_high)
       throw UsageError(at + "ci_low = " + t.rows[r][cl] + " is above ci_high = " + t.rows[r][ch] + " (an interval needs ci_low <= ci_high)");
     if (c.n < 0) throw UsageError(at + "column 'n' = " + t.rows[r][cc] + " is negative (a count is >= 0)");
+    if (cf >= 0) {
+      const std::string& f = t.rows[r][static_cast<std::size_t>(cf)];
+      if (f != "0" && f != "1") throw UsageError(at + "column 'fixed' = " + f + " is not 0 or 1");
+      c.fixed = f == "1" ? 1 : 0;
+    }
     if (find(out, c.name, c.group))
       throw UsageError(at + "constant '" + c.name + "' of group '" + c.group + "' is listed twice (each name and group once)");
     out.push_back(c);
@@ -71,7 +77,7 @@ std::vector<Verdict> compare_with_paper(const io::Table& expected,
     if (c) {
       v.missing = false;
       v.reproduced = pm(*c);
-      if (c->err == 0.0 && c->ci_low == c->ci_high) {
+      if (c->held_fixed()) {
         // A parameter held fixed in the fit (e.g. I_g0 = 4.5) is an input, not a result: it is
         // reported as such, never as an agreement.
         v.verdict = "fixed in the fit (an input, not tested)";

@@ -12,11 +12,16 @@ namespace polyshear::checks {
 struct Constant {
   std::string name, group;
   double value = 0, err = 0, ci_low = 0, ci_high = 0, n = 0;
+  /// Held fixed in the fit (an input echoed, e.g. I_g0 = 4.5): 1, or 0; -1 when the table has no
+  /// `fixed` column (files written before it: then err = 0 with an empty interval means fixed).
+  int fixed = -1;
+  /// Held fixed in the fit, from the column or else from err = 0 and ci_low = ci_high.
+  bool held_fixed() const { return fixed >= 0 ? fixed == 1 : err == 0.0 && ci_low == ci_high; }
 };
 
 /// Reads constants.tsv rows; throws UsageError (source:line, the column and the valid range) on a
-/// missing column, a non-numeric or non-finite cell, err < 0, ci_low > ci_high, n < 0, or a
-/// name and group listed twice.
+/// missing column, a non-numeric or non-finite cell, err < 0, ci_low > ci_high, n < 0, a `fixed`
+/// cell other than 0 or 1 (the column is optional), or a name and group listed twice.
 std::vector<Constant> read_constants(const io::Table& t);
 
 /// One line of the check table.
@@ -33,8 +38,8 @@ struct Verdict {
 /// constants. Kinds: `value` — agrees when paper lies in [ci_low, ci_high], otherwise the distance
 /// |value - paper|/err is reported in sigma; `at_least` — holds when value >= paper; `less_than`
 /// — `paper` names another constant (same group) and it holds when value < that constant's value
-/// (the distance is given in sigma of the difference). A constant with err = 0 and an empty
-/// interval was held fixed in the fit: its verdict says so and it does not count as agreeing.
+/// (the distance is given in sigma of the difference). A constant held fixed in the fit
+/// (Constant::held_fixed) is an input: its verdict says so and it does not count as agreeing.
 std::vector<Verdict> compare_with_paper(const io::Table& expected,
                                         const std::vector<Constant>& constants);
 

@@ -53,10 +53,10 @@ void covariance_file(const std::string& dir, const BootstrapResult& b, const io:
 
 void write_constants(std::ostream& os, const BootstrapResult& b, const io::Provenance& prov) {
   io::write_provenance(os, prov);
-  io::write_row(os, {"name", "value", "err", "ci_low", "ci_high", "n", "group"});
+  io::write_row(os, {"name", "value", "err", "ci_low", "ci_high", "n", "group", "fixed"});
   for (const auto& s : b.rows)
     io::write_row(os, {s.c.name, format_number(s.c.value), format_number(s.err), format_number(s.ci_low),
-                       format_number(s.ci_high), std::to_string(s.c.n), s.c.group});
+                       format_number(s.ci_high), std::to_string(s.c.n), s.c.group, s.c.fixed ? "1" : "0"});
 }
 
 void write_curves(const std::string& dir, const Dataset& d, const Analysis& a, const Options& opt,
