@@ -17,7 +17,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
-#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -46,23 +45,6 @@ int usage(const std::string& msg, std::FILE* out = stderr) {
                "(printed) or the run failed; 2: bad input.\n",
                msg.c_str());
   return 2;
-}
-
-std::vector<double> read_diameters(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::vector<double> d;
-  std::string line;
-  bool header = false;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      header = true;
-      continue;
-    }
-    d.push_back(std::stod(line));
-  }
-  return d;
 }
 
 long g_checks = 0;
@@ -117,7 +99,9 @@ int main(int argc, char** argv) {
   }
   std::vector<double> d;
   try {
-    d = read_diameters(argv[2]);
+    scene::ShearCellConfig table;  // (the scenes' reader of gsd-gen tables)
+    scene::read_diameters(argv[2], table);
+    d = table.diameters;
   } catch (const std::exception& e) {
     return usage(std::string("DIAMETERS: ") + e.what());
   }
