@@ -84,6 +84,24 @@ std::string omega_exceeds(double oml, double ratio, const std::string& bound_wor
          " (d_max/d_min = " + num(ratio);
 }
 
+/// The cell's geometry with the constructor's defaults (lx, ly: 5 d_max; tooth length and height,
+/// --margin: d_max), for the cell and for the checks made before it is built.
+struct CellGeometry {
+  double lx, ly, tooth_length, tooth_height, margin;
+};
+CellGeometry cell_geometry(const ShearCellConfig& c, double d_max) {
+  auto given_or = [](double v, double fallback) { return std::isnan(v) ? fallback : v; };
+  return {given_or(c.lx, 5 * d_max), given_or(c.ly, 5 * d_max), given_or(c.tooth_length, d_max),
+          given_or(c.tooth_height, d_max), given_or(c.margin, d_max)};
+}
+
+/// Height (m) of a column of grains of solid volume vs between the tooth tips at solid fraction
+/// phi: vs over phi times the box area, less the tooth valleys' share (lx ly h over the two
+/// plates) when they are filled at phi too. The measuring slab exists when it exceeds 2 --margin.
+double column_between_tips(double vs, const CellGeometry& g, double phi, bool valleys_filled) {
+  return vs / (phi * g.lx * g.ly) - (valleys_filled ? g.tooth_height : 0.0);
+}
+
 }  // namespace
 
 double collision_overlap_estimate(const ShearCellConfig& c) {
@@ -139,11 +157,10 @@ std::vector<std::string> warnings(const ShearCellConfig &c) {
                   "I = 0.03: phi_s 0.593 -> 0.630, mu_eff ~10 % below the bulk rheology; docs/validation.md); "
                   "for monodisperse rheology use --scene le, or a size spread of >= 10 % (d_max/d_min >= 1.22 "
                   "did not order)");
-    // The column between the tooth tips after the compaction (the defaults of the constructor).
-    const double dm = *mx;
-    const double lx = std::isnan(c.lx) ? 5 * dm : c.lx, ly = std::isnan(c.ly) ? 5 * dm : c.ly;
-    const double h = std::isnan(c.tooth_height) ? dm : c.tooth_height, margin = std::isnan(c.margin) ? dm : c.margin;
-    const double gap = solid_volume(c.diameters) / (kWarnSlabSolidFraction * lx * ly) - h;
+    // The column between the tooth tips after the compaction.
+    const CellGeometry g = cell_geometry(c, *mx);
+    const double margin = g.margin;
+    const double gap = column_between_tips(solid_volume(c.diameters), g, kWarnSlabSolidFraction, true);
     if (!(gap > 2 * margin))
       w.push_back("--diameters, --lx, --ly, --margin: at solid fraction " + num(kWarnSlabSolidFraction) +
                   " the grains would stand about " + num(gap) + " m high between the tooth tips after the "
@@ -231,7 +248,7 @@ void validate_model(const ShearCellConfig& c) {
       require(std::isfinite(v) && v >= lmin && v <= 1e6 * dmax,
               std::string(flag) + ": must be in [2 (d_max + skin) = " + num(lmin) + ", 1e6 d_max] m, got " + num(v));
   if (!std::isnan(c.tooth_length))
-    require(std::isfinite(c.tooth_length) && c.tooth_length >= 0.1 * dmin && c.tooth_length <= (std::isnan(c.lx) ? 5 * dmax : c.lx),
+    require(std::isfinite(c.tooth_length) && c.tooth_length >= 0.1 * dmin && c.tooth_length <= cell_geometry(c, dmax).lx,
             "--tooth-length: must be in [0.1 d_min, lx] m, got " + num(c.tooth_length));
   if (!std::isnan(c.tooth_height))
     require(std::isfinite(c.tooth_height) && c.tooth_height >= 0.05 * dmin && c.tooth_height <= 10 * dmax,
@@ -325,11 +342,9 @@ void ShearCell::build() {
   tc_min_ = dem::contact_time(kn, 0.5 * m_min, cfg_.en);
   sys_.dt = cfg_.dt_frac * tc_min_;
   sys_.skin = std::isnan(cfg_.skin) ? 0.1 * d_min_ : cfg_.skin;
-  if (std::isnan(cfg_.lx)) cfg_.lx = 5 * d_max_;
-  if (std::isnan(cfg_.ly)) cfg_.ly = 5 * d_max_;
-  if (std::isnan(cfg_.tooth_length)) cfg_.tooth_length = d_max_;
-  if (std::isnan(cfg_.tooth_height)) cfg_.tooth_height = d_max_;
-  if (std::isnan(cfg_.margin)) cfg_.margin = d_max_;
+  const CellGeometry geo = cell_geometry(cfg_, d_max_);
+  cfg_.lx = geo.lx, cfg_.ly = geo.ly, cfg_.tooth_length = geo.tooth_length;
+  cfg_.tooth_height = geo.tooth_height, cfg_.margin = geo.margin;
   n_teeth_ = std::max(1, static_cast<int>(std::lround(cfg_.lx / cfg_.tooth_length)));
   const double tl = cfg_.lx / n_teeth_;
   sys_.box = dem::Box{cfg_.lx, cfg_.ly, 1.0, false};
@@ -343,7 +358,7 @@ void ShearCell::build() {
   // grains must stand higher than 2 --margin between the tooth tips (the grains in the tooth
   // valleys only lower them). Refused now rather than after the compaction.
   constexpr double kLoosest = 0.5, kTypical = 0.64;  // (kTypical: the advice's solid fraction)
-  const double loose_gap = vs / (kLoosest * cfg_.lx * cfg_.ly);
+  const double loose_gap = column_between_tips(vs, geo, kLoosest, false);
   if (!(loose_gap > 2 * cfg_.margin))
     throw UsageError("--diameters, --lx, --ly, --margin: " + std::to_string(d.size()) + " grains of solid volume " +
                      num(vs) + " m^3 stand at most " + num(loose_gap) + " m high over the " + num(cfg_.lx) + " x " +
