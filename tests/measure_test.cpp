@@ -511,7 +511,7 @@ TEST_SUITE("unit/measure") {
           sums.add(v);
         }
         CHECK(sums.size() == m);
-        const Observables o = measure_all(pv, sums, s, 0.0, 3);
+        const Observables o = measure_all(sums, 0.0, 3);
         CHECK(o.sigma_contact == one.sigma_contact);
         CHECK(o.n_contacts_slab == one.n_contacts_slab);
         CHECK(o.max_overlap == one.max_overlap);

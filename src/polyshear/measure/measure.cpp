@@ -27,7 +27,7 @@ auto need(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("measure_all: " + what);
 }
 
-void check_particles(const ParticleView& p, const Slab& s, int n_bins) {
+void check_particles(const ParticleView& p, const Slab& s) {
   const std::size_t n = p.size();
   need(p.y.size() == n && p.z.size() == n && p.vx.size() == n && p.vy.size() == n &&
            p.vz.size() == n && p.radius.size() == n && p.mass.size() == n,
@@ -39,7 +39,6 @@ void check_particles(const ParticleView& p, const Slab& s, int n_bins) {
   need(std::isfinite(s.z_lo) && std::isfinite(s.z_hi) && s.z_hi > s.z_lo,
        "slab needs finite z_lo < z_hi");
   need(s.lx > 0 && s.ly > 0, "slab needs lx > 0 and ly > 0");
-  need(n_bins >= 1, "n_profile_bins must be >= 1");
 }
 
 // The contacts of one piece, numbered from `first` in the messages.
@@ -267,8 +266,10 @@ WallLoads wall_loads(const ContactView& c, double lx, double ly) {
 
 // ---- contact sums -----------------------------------------------------------------------------
 
-ContactSums::ContactSums(const ParticleView& p, const Slab& s, bool walls)
-    : p_(p), s_(s), walls_(walls), nc_(p.size(), 0) {}
+ContactSums::ContactSums(const ParticleView& p, const Slab& s, bool walls) : p_(p), s_(s), walls_(walls) {
+  check_particles(p, s);  // (add() indexes the particles' radii and heights)
+  nc_.assign(p.size(), 0);
+}
 
 void ContactSums::add(const ContactView& c) {
   check_contacts(p_.size(), c, walls_, seen_);
@@ -345,15 +346,15 @@ ContactStats ContactSums::statistics() const {
 
 Observables measure_all(const ParticleView& p, const ContactView& c, const Slab& s,
                         double shear_rate_hint, int n_profile_bins) {
-  check_particles(p, s, n_profile_bins);
   ContactSums sums(p, s, !c.wall_id.empty());
   sums.add(c);
-  return measure_all(p, sums, s, shear_rate_hint, n_profile_bins);
+  return measure_all(sums, shear_rate_hint, n_profile_bins);
 }
 
-Observables measure_all(const ParticleView& p, const ContactSums& c, const Slab& s,
-                        double shear_rate_hint, int n_profile_bins) {
-  check_particles(p, s, n_profile_bins);
+Observables measure_all(const ContactSums& c, double shear_rate_hint, int n_profile_bins) {
+  need(n_profile_bins >= 1, "n_profile_bins must be >= 1");
+  const ParticleView& p = c.particles();
+  const Slab& s = c.slab();
   Observables o;
   o.slab_volume = s.volume();
   o.slab_z_lo = s.z_lo;

@@ -183,8 +183,11 @@ class ContactSums {
  public:
   /// (p's spans and s are copied; the arrays p views must outlive the sums.) walls: the pieces
   /// carry wall_id (each of length C) and the wall loads are summed; otherwise wall_id is ignored
-  /// and walls() is NaN.
+  /// and walls() is NaN. Throws std::invalid_argument for inconsistent particle views or an
+  /// empty or inverted slab, as measure_all does.
   ContactSums(const ParticleView& p, const Slab& s, bool walls);
+  const ParticleView& particles() const { return p_; }
+  const Slab& slab() const { return s_; }
   /// Adds the next piece. Throws std::invalid_argument for inconsistent lengths or an index out
   /// of range (numbered over all the pieces), as measure_all does.
   void add(const ContactView& piece);
@@ -207,9 +210,9 @@ class ContactSums {
   std::array<double, 3> force_bottom_{}, force_top_{};
 };
 
-/// measure_all with the contacts already summed (ContactSums over the pieces of the list).
-Observables measure_all(const ParticleView& p, const ContactSums& c, const Slab& s,
-                        double shear_rate_hint, int n_profile_bins);
+/// measure_all with the contacts already summed (ContactSums over the pieces of the list), on the
+/// particles and the slab of the sums.
+Observables measure_all(const ContactSums& c, double shear_rate_hint, int n_profile_bins);
 
 /// Every observable at once. shear_rate_hint: the imposed dvx/dz (1/s), used as the gradient
 /// inside each profile bin for T_g and the kinetic stress; pass NaN to use the measured slope

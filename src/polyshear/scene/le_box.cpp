@@ -127,7 +127,7 @@ msr::Observables le_observables(const dem::System& sys, double rate, int n_bins)
       nc += 1;
     }
   });
-  msr::Observables o = msr::measure_all(pv, sums, s, rate, n_bins);
+  msr::Observables o = msr::measure_all(sums, rate, n_bins);
   // Whole periodic box: every grain is inside.
   double vs = 0;
   for (std::size_t i = 0; i < p.size(); ++i) vs += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);

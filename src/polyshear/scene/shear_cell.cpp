@@ -627,7 +627,7 @@ void ShearCell::output_row() {
   dem::ContactSet piece;
   sys_.contact_pieces(piece, dem::System::kContactPiece,
                       [&](const dem::ContactSet& cs) { sums.add(contact_view(cs, true)); });
-  const msr::Observables o = msr::measure_all(pv, sums, s, cfg_.rate, n_bins_);
+  const msr::Observables o = msr::measure_all(sums, cfg_.rate, n_bins_);
   if (writer_.n_rows() == 0) {
     writer_.set_vx_profile_z(o.profile.z_centre, "bin centre height z (m) at the first output");
   }
